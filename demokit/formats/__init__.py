@@ -1,1 +1,87 @@
+"""Scene, animation, mesh and texture files: pure parsers behind one ``load()``.
 
+The parsers (``parse_asc``, ``parse_vue``, ``parse_bmp``, ``parse_3d``) take text or
+bytes and never see a file name; ``load`` reads the file, picks the parser by suffix
+and attributes any InputError to the path, so errors print as ``file:line:col: message``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from demokit.errors import InputError
+from demokit.formats._io import read_bytes
+from demokit.formats.asc import parse_asc
+from demokit.formats.bmp import parse_bmp
+from demokit.formats.image import load_texture
+from demokit.formats.mesh3d import parse_3d
+from demokit.formats.model import Camera, Light, Mesh, Morph, Scene, Transform, Viewport, Vue, VueFrame
+from demokit.formats.vue import parse_vue
+
+#: Suffixes read through pygame and quantised (BMP has its own exact reader).
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".gif", ".tga", ".pcx", ".tif", ".tiff", ".webp", ".lbm", ".ppm", ".pgm")
+
+__all__ = [
+    "Camera", "IMAGE_SUFFIXES", "Light", "Mesh", "Morph", "Scene", "Transform", "Viewport", "Vue", "VueFrame",
+    "load", "load_scene", "load_texture", "load_vue", "parse_3d", "parse_asc", "parse_bmp", "parse_vue",
+]
+
+
+def _parse(path: Path, parse: Callable[[bytes], object]):
+    try:
+        return parse(read_bytes(path))
+    except InputError as e:
+        raise e.at(path) from None
+
+
+def _text(data: bytes) -> str:
+    # 3D Studio wrote DOS code pages; latin-1 maps every byte, so names survive unchanged.
+    return data.decode("latin-1")
+
+
+def load_scene(path: str | Path) -> Scene:
+    """A scene from an ASC export, or a one-mesh scene from a ``.3D`` mesh."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".asc":
+        scene = _parse(path, lambda data: parse_asc(_text(data)))
+    elif suffix == ".3d":
+        scene = Scene(meshes=[_parse(path, lambda data: parse_3d(_text(data), path.stem))])
+    else:
+        raise InputError(f"not a scene file: expected .asc or .3d, got {path.suffix or 'no suffix'!r}", file=path)
+    scene.source = path
+    return scene
+
+
+def load_vue(path: str | Path) -> Vue:
+    """A VUE animation."""
+    path = Path(path)
+    vue = _parse(path, lambda data: parse_vue(_text(data)))
+    vue.source = path
+    return vue
+
+
+def load(path: str | Path) -> Scene | Vue | Mesh | tuple[np.ndarray, np.ndarray]:
+    """Read any supported file by its suffix.
+
+    ``.asc`` → Scene, ``.vue`` → Vue, ``.3d`` → Mesh (named after the file stem),
+    ``.bmp`` → (pixels, palette) exactly as stored (8-bit only), other images →
+    a 256×256 texture as :func:`load_texture` makes it.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".asc":
+        return load_scene(path)
+    if suffix == ".vue":
+        return load_vue(path)
+    if suffix == ".3d":
+        return _parse(path, lambda data: parse_3d(_text(data), path.stem))
+    if suffix == ".bmp":
+        return _parse(path, parse_bmp)
+    if suffix in IMAGE_SUFFIXES:
+        return load_texture(path)
+    raise InputError(f"unknown file type {path.suffix or '(no suffix)'!r}: expected .asc, .vue, .3d, .bmp or an "
+                     f"image ({', '.join(IMAGE_SUFFIXES)})", file=path)
