@@ -1,0 +1,47 @@
+"""Writing a converted file safely: never over an input, never half a file.
+
+The output is written to a temporary file in the output's own folder and renamed over
+the target only once complete (a rename within one folder is atomic), so a failure at
+any point leaves nothing behind and an existing file intact.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from demokit.errors import UsageError
+
+
+def _same(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve() or (a.exists() and b.exists() and os.path.samefile(a, b))
+    except OSError:
+        return False
+
+
+def check_output(output: Path, inputs: list[Path], force: bool) -> None:
+    """Refuse an output that is one of the inputs, or that exists (unless ``force``)."""
+    for src in inputs:
+        if _same(output, src):
+            raise UsageError(f"output {output} is also an input; refusing to overwrite an input")
+    if output.exists() and not force:
+        raise UsageError(f"output {output} exists; use --force to replace it")
+    if output.is_dir():
+        raise UsageError(f"output {output} is a folder, expected a file name")
+    if not output.parent.is_dir():
+        raise UsageError(f"folder {output.parent} does not exist")
+
+
+def write_atomic(output: Path, text: str, encoding: str = "latin-1") -> None:
+    """Write ``text`` (its line ends as given) to ``output`` via a temporary file + rename."""
+    data = text.encode(encoding, errors="replace")
+    fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", suffix=".tmp", dir=output.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.replace(tmp, output)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

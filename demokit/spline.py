@@ -1,0 +1,390 @@
+"""Kochanek–Bartels (TCB) key tracks, evaluated the way 3D Studio's keyframer does.
+
+A track is a list of keys at (possibly unevenly spaced) times, each with tension,
+continuity and bias (-1..1; all zero gives Catmull-Rom) and ease to / ease from (0..1).
+Between two keys the value follows a cubic Hermite segment over ``u`` in 0..1; ease
+remaps ``u`` before the cubic.
+
+What makes it 3D Studio's spline (checked frame by frame against VUE files 3D Studio R4
+wrote from its own keys, see docs/convert.md):
+
+- **Time-adjusted tangents.** Key i's incoming tangent is scaled by
+  ``2·(t[i]-t[i-1]) / (t[i+1]-t[i-1])`` and its outgoing one by
+  ``2·(t[i+1]-t[i]) / (t[i+1]-t[i-1])``, both pulled towards 1 by ``|continuity|``,
+  so speed stays continuous across keys that are unevenly spaced.
+- **Natural ends.** The first and last key get the tangent that makes the second
+  derivative zero there: ``(3·(p1-p0) - m1) / 2`` (a two-key track is a straight line).
+  Scaled by ``1 - tension`` of that key (a choice: no sample file has end-key tension).
+- **Ease** (3D Studio's parabolic ramp): ``ease_from`` of a segment's first key slows the
+  departure, ``ease_to`` of its last key slows the arrival.
+
+Rotation tracks store quaternions (w, x, y, z). Their keys are angle + axis *relative to
+the previous key* (:func:`compose_relative`); they are interpolated with ``squad`` whose
+control points come from the same TCB formula in log space. Key angles are taken
+literally, so a key of 270° (or several turns) spins that far instead of taking the
+short way round.
+
+Tangents here are per segment (d value / d u), which is what the Hermite cubic takes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+ArrayLike = float | np.ndarray | list
+
+
+def _per_key(x: ArrayLike, n: int) -> np.ndarray:
+    """A per-key parameter: a scalar for all keys or one value per key."""
+    a = np.asarray(x, dtype=np.float64)
+    return np.broadcast_to(a, (n,)).copy() if a.ndim == 0 else a.reshape(n)
+
+
+def tcb_factors(
+    times: np.ndarray, i: int, tension: float, continuity: float, bias: float, closed: bool = False
+) -> tuple[float, float, float, float]:
+    """The weights (ksm, ksp, kdm, kdp) of key ``i`` in 3D Studio's tangent formula.
+
+    incoming = ksm·(p[i]-p[i-1]) + ksp·(p[i+1]-p[i]);
+    outgoing = kdm·(p[i]-p[i-1]) + kdp·(p[i+1]-p[i]).
+    Valid for keys with both neighbours (interior keys, or any key when ``closed``).
+    """
+    n = len(times)
+    if closed:
+        span = times[-1] - times[0]
+        prev_t = times[i - 1] if i > 0 else times[-2] - span
+        next_t = times[i + 1] if i < n - 1 else times[1] + span
+    else:
+        prev_t, next_t = times[i - 1], times[i + 1]
+    half = 0.5 * (next_t - prev_t)
+    fp = (times[i] - prev_t) / half if half > 0 else 1.0
+    fn = (next_t - times[i]) / half if half > 0 else 1.0
+    c = abs(continuity)
+    fp = fp + c - c * fp
+    fn = fn + c - c * fn
+    tm = 0.5 * (1.0 - tension)
+    cm, cp = 1.0 - continuity, 1.0 + continuity
+    bm, bp = 1.0 - bias, 1.0 + bias
+    return tm * cm * bp * fp, tm * cp * bm * fp, tm * cp * bp * fn, tm * cm * bm * fn
+
+
+def tcb_tangents(
+    times: ArrayLike,
+    values: ArrayLike,
+    tension: ArrayLike = 0.0,
+    continuity: ArrayLike = 0.0,
+    bias: ArrayLike = 0.0,
+    closed: bool = False,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Incoming and outgoing tangents of every key, shaped like ``values``.
+
+    ``times`` (n,) strictly increasing; ``values`` (n,) scalars or (n, d) vectors;
+    ``tension``, ``continuity``, ``bias`` a scalar or one per key. ``closed`` makes a
+    looping track (the last key equals the first; key 0's neighbours wrap around).
+    """
+    t = np.asarray(times, dtype=np.float64)
+    p = np.asarray(values, dtype=np.float64)
+    n = len(t)
+    tin, tout = np.zeros_like(p), np.zeros_like(p)
+    if n < 2:
+        return tin, tout
+    ten, con, bia = (_per_key(x, n) for x in (tension, continuity, bias))
+    inner = range(n) if closed and n > 2 else range(1, n - 1)
+    for i in inner:
+        dm = p[i] - p[i - 1] if i > 0 else p[-1] - p[-2]
+        dp = p[i + 1] - p[i] if i < n - 1 else p[1] - p[0]
+        ksm, ksp, kdm, kdp = tcb_factors(t, i, ten[i], con[i], bia[i], closed)
+        tin[i] = ksm * dm + ksp * dp
+        tout[i] = kdm * dm + kdp * dp
+    if closed and n > 2:
+        return tin, tout
+    if n == 2:
+        d = p[1] - p[0]
+        tin[0] = tout[0] = (1.0 - ten[0]) * d
+        tin[1] = tout[1] = (1.0 - ten[1]) * d
+        return tin, tout
+    tin[0] = tout[0] = (1.0 - ten[0]) * (3.0 * (p[1] - p[0]) - tin[1]) / 2.0
+    tin[-1] = tout[-1] = (1.0 - ten[-1]) * (3.0 * (p[-1] - p[-2]) - tout[-2]) / 2.0
+    return tin, tout
+
+
+def ease(u: float, ease_from: float, ease_to: float) -> float:
+    """3D Studio's ease: remap segment parameter ``u`` (0..1) with parabolic ramps.
+
+    ``ease_from`` (of the segment's first key) and ``ease_to`` (of its last key) are the
+    fractions of the segment spent accelerating and decelerating; together at most 1
+    (larger sums are scaled down). Zero for both leaves ``u`` unchanged.
+    """
+    a, b = ease_from, ease_to
+    s = a + b
+    if s <= 0.0:
+        return u
+    if s > 1.0:
+        a, b = a / s, b / s
+    k = 1.0 / (2.0 - a - b)
+    if u < a:
+        return k / a * u * u
+    if u < 1.0 - b or b <= 0.0:
+        return k * (2.0 * u - a)
+    w = 1.0 - u
+    return 1.0 - k / b * w * w
+
+
+def hermite(p0, p1, m0, m1, u: float):
+    """The cubic Hermite segment from p0 (tangent m0) to p1 (tangent m1) at ``u``."""
+    u2, u3 = u * u, u * u * u
+    return (2 * u3 - 3 * u2 + 1) * p0 + (3 * u2 - 2 * u3) * p1 + (u3 - 2 * u2 + u) * m0 + (u3 - u2) * m1
+
+
+def locate(times: np.ndarray, t: float, wrap: bool = False) -> tuple[int, float]:
+    """The segment index ``i`` (keys i, i+1) and parameter ``u`` for time ``t``.
+
+    Before the first key: (0, 0.0); after the last: (n-2, 1.0), unless ``wrap`` folds
+    ``t`` into the key range (repeating tracks).
+    """
+    n = len(times)
+    t0, t1 = times[0], times[-1]
+    if wrap and t1 > t0:
+        t = t0 + math.fmod(t - t0, t1 - t0)
+        if t < t0:
+            t += t1 - t0
+    if t <= t0:
+        return 0, 0.0
+    if t >= t1:
+        return n - 2, 1.0
+    i = int(np.searchsorted(times, t, side="right")) - 1
+    return i, (t - times[i]) / (times[i + 1] - times[i])
+
+
+def evaluate(
+    times: ArrayLike,
+    values: ArrayLike,
+    tangents_in: np.ndarray,
+    tangents_out: np.ndarray,
+    t: float,
+    ease_to: ArrayLike | None = None,
+    ease_from: ArrayLike | None = None,
+    wrap: bool = False,
+):
+    """The track value at time ``t`` (a float for scalar tracks, else an array).
+
+    Segment i uses ``tangents_out[i]`` and ``tangents_in[i+1]``; the segment parameter is
+    eased with ``ease_from[i]`` and ``ease_to[i+1]`` when given. Outside the keys the
+    value holds at the first/last key (or wraps when ``wrap``).
+    """
+    tk = np.asarray(times, dtype=np.float64)
+    p = np.asarray(values, dtype=np.float64)
+    if len(tk) == 0:
+        raise ValueError("a track needs at least one key")
+    if len(tk) == 1:
+        return p[0].copy() if p.ndim > 1 else float(p[0])
+    i, u = locate(tk, t, wrap)
+    if ease_to is not None or ease_from is not None:
+        n = len(tk)
+        ef = _per_key(0.0 if ease_from is None else ease_from, n)
+        et = _per_key(0.0 if ease_to is None else ease_to, n)
+        u = ease(u, ef[i], et[i + 1])
+    v = hermite(p[i], p[i + 1], tangents_out[i], tangents_in[i + 1], u)
+    return v if p.ndim > 1 else float(v)
+
+
+@dataclass
+class Key:
+    """One key: time, value (a float or a vector) and its TCB and ease parameters."""
+
+    time: float
+    value: float | np.ndarray
+    tension: float = 0.0
+    continuity: float = 0.0
+    bias: float = 0.0
+    ease_to: float = 0.0
+    ease_from: float = 0.0
+
+
+class TcbTrack:
+    """A scalar or vector track: ``track(t)`` evaluates it (tangents computed once)."""
+
+    def __init__(self, keys: list[Key], closed: bool = False, wrap: bool = False):
+        if not keys:
+            raise ValueError("a track needs at least one key")
+        self.keys = sorted(keys, key=lambda k: k.time)
+        self.times = np.array([k.time for k in self.keys], dtype=np.float64)
+        self.values = np.array([np.asarray(k.value, dtype=np.float64) for k in self.keys])
+        self.ease_to = np.array([k.ease_to for k in self.keys])
+        self.ease_from = np.array([k.ease_from for k in self.keys])
+        self.wrap = wrap or closed
+        self.tangents_in, self.tangents_out = tcb_tangents(
+            self.times,
+            self.values,
+            [k.tension for k in self.keys],
+            [k.continuity for k in self.keys],
+            [k.bias for k in self.keys],
+            closed=closed,
+        )
+
+    def __call__(self, t: float):
+        return evaluate(
+            self.times, self.values, self.tangents_in, self.tangents_out, t,
+            self.ease_to, self.ease_from, self.wrap,
+        )
+
+
+# ---------------------------------------------------------------- quaternions (w, x, y, z)
+
+def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The Hamilton product a·b (rotate by b, then by a)."""
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([
+        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+    ])
+
+
+def quat_conj(q: np.ndarray) -> np.ndarray:
+    return np.array([q[0], -q[1], -q[2], -q[3]])
+
+
+def quat_from_axis_angle(axis: ArrayLike, angle: float) -> np.ndarray:
+    """Right-handed rotation by ``angle`` radians about ``axis`` (a zero axis: identity)."""
+    ax = np.asarray(axis, dtype=np.float64)
+    n = float(np.linalg.norm(ax))
+    if n < 1e-12:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    s = math.sin(angle / 2.0) / n
+    return np.array([math.cos(angle / 2.0), s * ax[0], s * ax[1], s * ax[2]])
+
+
+def quat_exp(v: np.ndarray) -> np.ndarray:
+    """exp of the pure quaternion (0, v): rotation by 2·|v| about v."""
+    th = float(np.linalg.norm(v))
+    if th < 1e-15:
+        return np.array([1.0, v[0], v[1], v[2]])
+    s = math.sin(th) / th
+    return np.array([math.cos(th), s * v[0], s * v[1], s * v[2]])
+
+
+def quat_log(q: np.ndarray, near: np.ndarray | None = None) -> np.ndarray:
+    """log of a unit quaternion as a 3-vector (half angle × axis).
+
+    Every ``axis·(θ + kπ)`` is a log of the same rotation; ``near`` picks the branch
+    closest to it (the principal one, |angle| ≤ 180°, without it).
+    """
+    v = np.asarray(q[1:], dtype=np.float64)
+    s = float(np.linalg.norm(v))
+    if s < 1e-15:
+        if near is None or float(np.linalg.norm(near)) < 1e-12:
+            return np.zeros(3)
+        axis, th = near / np.linalg.norm(near), 0.0 if q[0] > 0 else math.pi
+    else:
+        axis, th = v / s, math.atan2(s, q[0])
+        if th > math.pi / 2:  # principal: the shorter way round (q and -q are one rotation)
+            axis, th = -axis, math.pi - th
+    if near is None:
+        return axis * th
+    k = round((float(np.dot(axis, near)) - th) / math.pi)
+    return axis * (th + k * math.pi)
+
+
+def quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The vector v rotated by q."""
+    return quat_mul(quat_mul(q, np.array([0.0, *v])), quat_conj(q))[1:]
+
+
+def quat_to_matrix(q: np.ndarray) -> np.ndarray:
+    """The 3×3 matrix R of q for column vectors (``R @ v`` rotates v)."""
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def slerp(a: np.ndarray, b: np.ndarray, u: float) -> np.ndarray:
+    """Spherical interpolation from a to b the short way round."""
+    if float(np.dot(a, b)) < 0.0:
+        b = -b
+    return quat_mul(a, quat_exp(u * quat_log(quat_mul(quat_conj(a), b))))
+
+
+def compose_relative(angles: ArrayLike, axes: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Absolute key rotations from keys relative to the previous key.
+
+    Key i rotates by ``angles[i]`` (radians, right-handed) about ``axes[i]`` (world
+    frame) after key i-1's rotation: ``q[i] = r[i]·q[i-1]``. Also returns ``d`` (n, 3),
+    ``d[i] = log(q[i-1]⁻¹·q[i])`` taken from the stored angle itself, so that keys of 180°
+    or more keep their spin (``d[0]`` is zero).
+    """
+    ang = np.asarray(angles, dtype=np.float64)
+    ax = np.asarray(axes, dtype=np.float64).reshape(-1, 3)
+    q = np.zeros((len(ang), 4))
+    d = np.zeros((len(ang), 3))
+    prev = np.array([1.0, 0.0, 0.0, 0.0])
+    for i, (a, axis) in enumerate(zip(ang, ax)):
+        r = quat_from_axis_angle(axis, a)
+        n = float(np.linalg.norm(axis))
+        if i > 0 and n > 1e-12:
+            d[i] = 0.5 * a * quat_rotate(quat_conj(prev), axis / n)
+        prev = quat_mul(r, prev)
+        q[i] = prev
+    return q, d
+
+
+class RotationTrack:
+    """A TCB rotation track; ``track(t)`` is the unit quaternion at time ``t``.
+
+    ``angles``/``axes`` are relative keys (see :func:`compose_relative`). Control points
+    for squad follow 3D Studio: with ``qm = log(q[i-1]⁻¹ q[i])`` and
+    ``qp = log(q[i]⁻¹ q[i+1])``, the TCB tangents ``ts = ksm·qm + ksp·qp`` and
+    ``td = kdm·qm + kdp·qp`` give ``a[i] = q[i]·exp((td - qp)/2)`` (leaving key i) and
+    ``b[i] = q[i]·exp((qm - ts)/2)`` (arriving at key i). End keys use qm = qp.
+    """
+
+    def __init__(self, keys: list[Key], axes: ArrayLike, wrap: bool = False):
+        if not keys:
+            raise ValueError("a track needs at least one key")
+        self.times = np.array([k.time for k in keys], dtype=np.float64)
+        self.quats, self.logs = compose_relative([float(k.value) for k in keys], axes)
+        self.ease_to = np.array([k.ease_to for k in keys])
+        self.ease_from = np.array([k.ease_from for k in keys])
+        self.wrap = wrap
+        n = len(keys)
+        self.out_ctrl = self.quats.copy()
+        self.in_ctrl = self.quats.copy()
+        self.out_log = np.zeros((n, 3))
+        self.in_log = np.zeros((n, 3))
+        for i in range(n if n > 1 else 0):
+            qm = self.logs[i] if i > 0 else self.logs[1]
+            qp = self.logs[i + 1] if i < n - 1 else self.logs[i]
+            k = keys[i]
+            if 0 < i < n - 1:
+                ksm, ksp, kdm, kdp = tcb_factors(self.times, i, k.tension, k.continuity, k.bias)
+            else:
+                ksm, ksp, kdm, kdp = tcb_factors(np.array([0.0, 1.0, 2.0]), 1, k.tension, k.continuity, k.bias)
+            self.out_log[i] = 0.5 * (kdm * qm + kdp * qp - qp)
+            self.in_log[i] = 0.5 * (qm - ksm * qm - ksp * qp)
+            self.out_ctrl[i] = quat_mul(self.quats[i], quat_exp(self.out_log[i]))
+            self.in_ctrl[i] = quat_mul(self.quats[i], quat_exp(self.in_log[i]))
+
+    def __call__(self, t: float) -> np.ndarray:
+        if len(self.times) == 1:
+            return self.quats[0].copy()
+        i, u = locate(self.times, t, self.wrap)
+        u = ease(u, self.ease_from[i], self.ease_to[i + 1])
+        q0, d = self.quats[i], self.logs[i + 1]
+        # squad: slerp(slerp(q0, q1, u), slerp(a0, b1, u), 2u(1-u)), with each inner
+        # slerp following the stored spin rather than the short way round.
+        path = quat_mul(q0, quat_exp(u * d))
+        a0 = self.out_ctrl[i]
+        ctrl_log = quat_log(
+            quat_mul(quat_mul(quat_exp(-self.out_log[i]), quat_exp(d)), quat_exp(self.in_log[i + 1])),
+            near=d - self.out_log[i] + self.in_log[i + 1],
+        )
+        ctrl = quat_mul(a0, quat_exp(u * ctrl_log))
+        return slerp(path, ctrl, 2.0 * u * (1.0 - u))
