@@ -41,10 +41,20 @@ def build_parser() -> argparse.ArgumentParser:
         )
         mod.add_arguments(p)
         p.set_defaults(func=mod.run)
+    _plugin_commands(sub)
+    return parser
+
+
+def _plugin_commands(sub) -> None:
+    """Let each plugin add its subcommands; a broken one is named and skipped."""
     from demokit import plugins
 
-    plugins.manager().hook.register_commands(subparsers=sub)
-    return parser
+    pm = plugins.manager()
+    for impl in pm.hook.register_commands.get_hookimpls():
+        try:
+            impl.function(subparsers=sub)
+        except Exception as exc:
+            print(f"demokit: plugin {impl.plugin_name!r} failed to add its commands: {type(exc).__name__}: {exc}", file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -11,6 +11,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
 
+import numpy as np
+
+from demokit import palette as pal
 from demokit.framebuffer import Framebuffer
 
 #: Parameter kinds an effect can declare; the script validator checks values against them.
@@ -49,13 +52,19 @@ class Param:
 
 @dataclass
 class Context:
-    """What an effect may use while it sets up: sizes, its palette range, asset lookup."""
+    """What an effect may use while it sets up: sizes, its palette range, asset lookup.
+
+    ``palette`` is a copy of the script's base palette, so an effect can build shading
+    tables against the colours other clips will show; ``params`` holds the parameter
+    values at the clip's start.
+    """
 
     width: int
     height: int
     palette_range: tuple[int, int] = (0, 255)
     base_dir: Path = field(default_factory=Path.cwd)
     params: dict[str, Any] = field(default_factory=dict)
+    palette: np.ndarray = field(default_factory=pal.grey)
 
     def asset(self, name: str | Path) -> Path:
         """Resolve a file name relative to the script's folder (absolute paths stay)."""
