@@ -1,0 +1,238 @@
+"""Scene state + camera + shading mode → raster calls, one per mesh and material.
+
+Per object and frame: compose object→camera, skip it when its bounding sphere is outside
+the frustum, transform the vertices, cull back faces against the face planes with the eye
+brought into object space, light the vertices (lights moved into object space when the
+pose keeps angles, normals through the inverse transpose otherwise), and hand whole
+batches to :func:`demokit.raster.draw_mesh`, which clips against the near plane in 3D.
+Everything that depends only on the mesh is computed once in :class:`PreparedMesh`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from demokit.engine import lighting
+from demokit.engine.camera import Camera, Frustum
+from demokit.engine.materials import Materials
+from demokit.engine.normals import face_normals, face_planes, front_facing, smooth_normals
+from demokit.engine.transform import Pose
+from demokit.formats import model
+
+LIT_MODES = ("flat", "gouraud", "texture_gouraud")
+UV_MODES = ("texture_affine", "texture_persp", "texture_gouraud")
+
+
+@dataclass
+class Batch:
+    """The faces of one material: indices into the mesh's faces and their triangles."""
+
+    material: str | None
+    faces: np.ndarray
+    tris: np.ndarray
+
+
+@dataclass
+class PreparedMesh:
+    """A mesh split by smoothing group, with everything per-frame work reads.
+
+    ``source`` (N',) maps split vertices to the original ones; ``uv`` is in texel units
+    (0..256, V flipped when ``v_up`` so that V = 0 is the bottom row of the image, as in
+    3D Studio); ``planes`` are the face planes for culling; the bounding sphere
+    (``centre``, ``radius``) lets whole objects outside the frustum be skipped.
+    """
+
+    mesh: model.Mesh
+    source: np.ndarray
+    vertices: np.ndarray
+    normals: np.ndarray
+    faces: np.ndarray
+    surface: lighting.Surface
+    face_surface: lighting.Surface
+    planes: np.ndarray
+    uv: np.ndarray | None
+    batches: list[Batch]
+    centre: np.ndarray
+    radius: float
+    v_up: bool = True
+
+    @classmethod
+    def from_mesh(cls, mesh: model.Mesh, v_up: bool = True) -> "PreparedMesh":
+        faces0 = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
+        verts0 = np.asarray(mesh.vertices, dtype=np.float64).reshape(-1, 3)
+        split = smooth_normals(verts0, faces0, mesh.smoothing)
+        uv = None
+        if mesh.uv is not None:
+            raw = np.asarray(mesh.uv, dtype=np.float64)[split.source]
+            uv = np.column_stack([raw[:, 0] * 256.0, (1.0 - raw[:, 1] if v_up else raw[:, 1]) * 256.0])
+        fn = face_normals(verts0, faces0)
+        centre, radius = _bounding_sphere(verts0)
+        centroids = verts0[faces0].mean(axis=1) if len(faces0) else np.zeros((0, 3))
+        verts = np.ascontiguousarray(verts0[split.source])
+        return cls(mesh, split.source, verts, split.normals, split.faces, lighting.Surface.of(verts, split.normals),
+                   lighting.Surface.of(centroids, fn), face_planes(verts0, faces0, fn), uv,
+                   _batches(mesh, split.faces), centre, radius, v_up)
+
+    def with_vertices(self, vertices: np.ndarray) -> "PreparedMesh":
+        """The same mesh with new vertex positions (a morph): normals and planes redone."""
+        return PreparedMesh.from_mesh(replace(self.mesh, vertices=vertices), self.v_up)
+
+
+def _bounding_sphere(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """Centre of the bounding box and the radius that encloses every point."""
+    if not len(points):
+        return np.zeros(3), 0.0
+    centre = (points.min(axis=0) + points.max(axis=0)) / 2.0
+    return centre, float(np.sqrt(((points - centre) ** 2).sum(axis=1).max()))
+
+
+def _batches(mesh: model.Mesh, faces: np.ndarray) -> list[Batch]:
+    fm = mesh.face_material
+    if fm is None or not mesh.materials:
+        return [Batch(None, np.arange(len(faces)), faces.astype(np.int64))]
+    out = []
+    for mi in np.unique(fm):
+        idx = np.nonzero(fm == mi)[0]
+        name = mesh.materials[mi] if 0 <= mi < len(mesh.materials) else None
+        out.append(Batch(name, idx, faces[idx].astype(np.int64)))
+    return out
+
+
+@dataclass
+class View:
+    """One frame's camera for one framebuffer: world→camera, projection and frustum."""
+
+    camera: Camera
+    rotation: np.ndarray
+    translation: np.ndarray
+    projection: object
+    frustum: Frustum
+
+    @classmethod
+    def of(cls, camera: Camera, width: int, height: int, pixel_aspect: float = 1.0) -> "View":
+        r, t = camera.world_to_camera()
+        return cls(camera, r, t, camera.projection(width, height, pixel_aspect), camera.frustum(width, height, pixel_aspect))
+
+
+def draw_object(
+    fb,
+    mesh: PreparedMesh,
+    pose: Pose,
+    view: View,
+    shading: str,
+    materials: Materials,
+    lights: lighting.LightSet,
+    phong: dict | None = None,
+) -> int:
+    """Draw one posed mesh; returns the number of pixels written (0 when culled).
+
+    ``phong`` overrides :func:`lighting.phong_light`'s material terms (ambient, diffuse,
+    specular, shininess) for the phong and phong_env modes. Texture modes on a mesh
+    without mapping coordinates fall back to gouraud in the material's colour.
+    """
+    from demokit.raster import draw_mesh
+
+    m = view.rotation @ pose.matrix
+    t = view.rotation @ pose.translation + view.translation
+    centre = m @ mesh.centre + t
+    if not view.frustum.sphere_visible(centre, mesh.radius * pose.max_stretch()):
+        return 0
+    inv = pose.inverse()
+    eye = inv.apply(view.camera.position[None, :])[0]
+    visible = front_facing(mesh.planes, eye)
+    if not visible.any():
+        return 0
+    mode = "gouraud" if shading in UV_MODES and (mesh.uv is None or not materials.textured) else shading
+    cam_xyz = mesh.vertices @ m.T + t
+    attrs = _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong or {})
+    drawn = 0
+    for batch in mesh.batches:
+        shown = visible if len(mesh.batches) == 1 else visible[batch.faces]
+        tris = np.compress(shown, batch.tris, axis=0)
+        if len(tris):
+            look = materials.look(batch.material)
+            faces = np.compress(shown, batch.faces) if mode == "flat" else None
+            args = _batch_inputs(mode, attrs, look, materials, mesh, faces)
+            drawn += draw_mesh(fb, cam_xyz, tris, mode, view.projection, cull=False, **args)
+    return drawn
+
+
+def _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong) -> dict:
+    """The per-vertex (flat: per-face) attributes a shading mode reads, shared by batches."""
+    if mode == "flat":
+        return {"face_intensity": _lit(mesh.face_surface, pose, inv, lights)}
+    if mode in LIT_MODES:
+        return {"intensity": _lit(mesh.surface, pose, inv, lights)}
+    if mode in ("envmap", "phong_env", "phong"):
+        normals = lighting.unit_rows(mesh.normals @ (view.rotation @ pose.normal_matrix()).T)
+        light = lighting.phong_light(_key_light_cam(lights, view), centre, **phong)
+        if mode == "phong":
+            return {"normals": normals, "phong": light}
+        return {"env_uv": lighting.env_uv(normals), "highlight": highlight_map(light, materials.shade_table.shape[0])}
+    return {}
+
+
+def _batch_inputs(mode, attrs, look, materials: Materials, mesh: PreparedMesh, faces: np.ndarray | None) -> dict:
+    """Keyword arguments of draw_mesh for one material's faces (``faces``: their indices, flat only)."""
+    table = materials.shade_table
+    if mode == "flat":
+        levels = table.shape[0]
+        level = np.minimum((attrs["face_intensity"][faces] * levels).astype(np.int64), levels - 1)
+        return {"color": table[level, look.color]}
+    args = {k: v for k, v in attrs.items() if k != "highlight"}
+    args["color"] = look.color
+    args["shade_table"] = table
+    textured = look.texture is not None and mesh.uv is not None
+    if mode in UV_MODES or (mode in ("phong", "phong_env") and textured):
+        args["uv"], args["texture"] = mesh.uv, look.texture
+    if mode == "envmap":
+        args["env_map"] = look.texture if look.texture is not None else table[attrs["highlight"], look.color]
+    elif mode == "phong_env":
+        args["env_map"] = attrs["highlight"]
+    return args
+
+
+def _lit(surface: lighting.Surface, pose: Pose, inv: Pose, lights: lighting.LightSet) -> np.ndarray:
+    """Intensities of an object-space surface: lights moved into object space when the
+    pose keeps angles, else points to world and normals through the inverse transpose."""
+    if pose.is_similarity():
+        return lighting.intensities(surface, lights.moved(inv))
+    world_normals = lighting.unit_rows(surface.normals @ pose.normal_matrix().T)
+    return lighting.intensities(lighting.Surface.of(pose.apply(surface.points), world_normals), lights)
+
+
+def _key_light_cam(lights: lighting.LightSet, view: View) -> np.ndarray:
+    """Camera-space position of the strongest light (the eye when there is none)."""
+    if not len(lights.strength):
+        return np.zeros(3)
+    k = int(np.argmax(lights.strength))
+    return view.rotation @ lights.positions[k] + view.translation
+
+
+_HIGHLIGHT_CACHE: dict[tuple, np.ndarray] = {}
+
+
+def highlight_map(light, levels: int, size: int = 256) -> np.ndarray:
+    """A (size, size) uint8 map of shade levels over camera-space normals (the sphere map
+    :func:`lighting.env_uv` indexes): ambient + diffuse + specular for ``light``.
+    Cached by the light's quantised directions: a still light costs nothing per frame."""
+    key = (tuple(np.round(light.direction, 2)), tuple(np.round(light.half, 2)), light.ambient, light.diffuse, light.specular, light.shininess, levels, size)
+    hit = _HIGHLIGHT_CACHE.get(key)
+    if hit is not None:
+        return hit
+    half = size / 2.0 - 0.5
+    c = (np.arange(size) + 0.5 - size / 2.0) / half
+    x = np.clip(c[None, :], -1, 1)
+    y = np.clip(-c[:, None], -1, 1)
+    z = -np.sqrt(np.clip(1.0 - x * x - y * y, 0.0, 1.0))
+    d, h = np.asarray(light.direction), np.asarray(light.half)
+    diff = np.clip(x * d[0] + y * d[1] + z * d[2], 0.0, None)
+    spec = np.clip(x * h[0] + y * h[1] + z * h[2], 0.0, None) ** light.shininess
+    value = np.clip(light.ambient + light.diffuse * diff + light.specular * spec, 0.0, 1.0)
+    out = np.minimum((value * levels).astype(np.int64), levels - 1).astype(np.uint8)
+    if len(_HIGHLIGHT_CACHE) > 64:
+        _HIGHLIGHT_CACHE.clear()
+    _HIGHLIGHT_CACHE[key] = out
+    return out

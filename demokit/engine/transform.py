@@ -1,0 +1,132 @@
+"""Object poses: a 3×3 rotation+scale and a translation, composed, inverted, interpolated.
+
+Column-vector form throughout: ``p_world = A @ p_local + t``. A VUE ``transform`` line
+stores the rows of the row-vector matrix M (local axes in world space), so
+``A = Transform.rotation.T`` (FORMATS.md, "The 12 numbers").
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from demokit.formats import model
+
+
+@dataclass(frozen=True)
+class Pose:
+    """An affine map ``p ↦ A @ p + t`` (A may scale, shear or mirror)."""
+
+    matrix: np.ndarray
+    translation: np.ndarray
+
+    @classmethod
+    def identity(cls) -> "Pose":
+        return cls(np.eye(3), np.zeros(3))
+
+    @classmethod
+    def from_transform(cls, tr: model.Transform | model.Morph, transpose_1998: bool = False) -> "Pose":
+        """The pose a VUE line describes. ``transpose_1998`` reproduces the 1998 engine,
+        which applied the 3×3 block transposed (animated rotations ran backwards)."""
+        r = np.asarray(tr.rotation, dtype=np.float64)
+        return cls(r if transpose_1998 else r.T.copy(), np.asarray(tr.translation, dtype=np.float64).copy())
+
+    def apply(self, points: np.ndarray) -> np.ndarray:
+        """Map (N, 3) points."""
+        return points @ self.matrix.T + self.translation
+
+    def then(self, other: "Pose") -> "Pose":
+        """This pose followed by ``other`` (``other ∘ self``)."""
+        return Pose(other.matrix @ self.matrix, other.matrix @ self.translation + other.translation)
+
+    def inverse(self) -> "Pose":
+        inv = np.linalg.inv(self.matrix)
+        return Pose(inv, -inv @ self.translation)
+
+    def normal_matrix(self) -> np.ndarray:
+        """The inverse transpose: maps normals so they stay perpendicular to surfaces
+        under non-uniform scale (renormalise afterwards)."""
+        return np.linalg.inv(self.matrix).T
+
+    def max_stretch(self) -> float:
+        """An upper bound of how much A lengthens any vector (exact for similarities):
+        the largest Gershgorin row sum of AᵀA, square-rooted. Cheaper than an SVD."""
+        g = self.matrix.T @ self.matrix
+        return math.sqrt(float(np.abs(g).sum(axis=1).max()))
+
+    def is_similarity(self, tol: float = 1e-6) -> bool:
+        """True when A is a rotation (or mirror) times a uniform scale: angles survive,
+        so lighting may be done in object space."""
+        g = self.matrix.T @ self.matrix
+        s = np.trace(g) / 3.0
+        return bool(s > 0 and np.abs(g - s * np.eye(3)).max() <= tol * s)
+
+
+def polar(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Split ``a = Q @ S``: Q a proper rotation, S symmetric (scale and shear).
+
+    A mirroring matrix gets the reflection in S (negative), so Q can be slerped.
+    """
+    u, sig, vt = np.linalg.svd(a)
+    q = u @ vt
+    if np.linalg.det(q) < 0:
+        q = -q
+    return q, q.T @ a
+
+
+def quat_from_matrix(q: np.ndarray) -> np.ndarray:
+    """Unit quaternion (w, x, y, z) of a proper rotation matrix (column-vector convention)."""
+    m = q
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    if tr > 0:
+        s = math.sqrt(tr + 1.0) * 2
+        out = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
+        out = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
+    elif m[1, 1] > m[2, 2]:
+        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
+        out = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
+    else:
+        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
+        out = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
+    v = np.array(out)
+    return v / np.linalg.norm(v)
+
+
+def matrix_from_quat(v: np.ndarray) -> np.ndarray:
+    w, x, y, z = v / np.linalg.norm(v)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def slerp(q0: np.ndarray, q1: np.ndarray, s: float) -> np.ndarray:
+    """Shortest-arc spherical interpolation between unit quaternions."""
+    d = float(np.dot(q0, q1))
+    if d < 0:
+        q1, d = -q1, -d
+    if d > 0.9995:
+        out = q0 + s * (q1 - q0)
+        return out / np.linalg.norm(out)
+    th = math.acos(min(d, 1.0))
+    return (math.sin((1 - s) * th) * q0 + math.sin(s * th) * q1) / math.sin(th)
+
+
+def interpolate(p0: Pose, p1: Pose, s: float) -> Pose:
+    """The pose a fraction ``s`` (0..1) of the way from p0 to p1: rotation by slerp,
+    scale/shear and translation linearly. Exact at s = 0 and s = 1."""
+    if s <= 0.0:
+        return p0
+    if s >= 1.0:
+        return p1
+    q0, s0 = polar(p0.matrix)
+    q1, s1 = polar(p1.matrix)
+    rot = matrix_from_quat(slerp(quat_from_matrix(q0), quat_from_matrix(q1), s))
+    return Pose(rot @ (s0 + s * (s1 - s0)), p0.translation + s * (p1.translation - p0.translation))
