@@ -1,0 +1,250 @@
+"""The typed, validating wrappers around the kernels: what effects and the engine call.
+
+``draw_triangles`` takes screen-space vertices; ``draw_mesh`` takes camera-space ones,
+rejects/clips them against the frustum in 3D and projects them first. Both check shapes
+and the attributes a shading needs, pack everything into the fixed set of array types the
+kernels are compiled for (one compiled specialisation each, so a warm cache loads fast),
+and make one numba call per batch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from demokit.raster import clip, kernel
+from demokit.raster.kernel import SPEC_STEPS
+
+SHADINGS = ("flat", "gouraud", "texture_affine", "texture_persp", "texture_gouraud", "envmap", "phong_env", "phong")
+
+_NO_TEXTURE = np.zeros((256, 256), dtype=np.uint8)
+_NO_TABLE = np.zeros((1, 256), dtype=np.uint8)
+_NO_LIGHT = np.zeros(8)
+_NO_SPEC = np.zeros(SPEC_STEPS)
+
+
+@dataclass(frozen=True)
+class Projection:
+    """Pinhole projection ``sx = cx + fx x / z``, ``sy = cy - fy y / z`` (camera z forward)."""
+
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    near: float = 0.1
+    far: float = 1e9
+
+    def __post_init__(self) -> None:
+        vals = (self.fx, self.fy, self.cx, self.cy, self.near, self.far)
+        if not all(np.isfinite(vals)) or self.fx == 0 or self.fy == 0:
+            raise ValueError(f"projection needs finite values and non-zero fx, fy, got {vals}")
+        if not 0 < self.near < self.far:
+            raise ValueError(f"projection needs 0 < near < far, got near={self.near}, far={self.far}")
+
+    @classmethod
+    def for_screen(cls, width: int, height: int, fov: float = 60.0, near: float = 0.1, far: float = 1e9) -> "Projection":
+        """Square pixels, horizontal field of view ``fov`` degrees, centred on the screen."""
+        f = 0.5 * width / np.tan(np.radians(fov) / 2)
+        return cls(f, f, width / 2, height / 2, near, far)
+
+    def project(self, xyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Screen ``xy`` (V, 2) and ``inv_z`` (V,) of camera-space points in front of the camera."""
+        xyz = np.asarray(xyz, dtype=np.float64)
+        iz = 1.0 / xyz[:, 2]
+        return np.stack([self.cx + self.fx * xyz[:, 0] * iz, self.cy - self.fy * xyz[:, 1] * iz], axis=1), iz
+
+
+@dataclass(frozen=True)
+class PhongLight:
+    """A directional light for ``phong``: camera-space unit vectors towards the light and
+    the half-vector, and the weights of ambient + diffuse (n·l) + specular (n·h)^shininess,
+    in units of the shade table's brightest level."""
+
+    direction: tuple[float, float, float]
+    half: tuple[float, float, float]
+    ambient: float = 0.1
+    diffuse: float = 0.7
+    specular: float = 0.4
+    shininess: float = 16.0
+
+    def __post_init__(self) -> None:
+        for name in ("direction", "half"):
+            vec = np.asarray(getattr(self, name), dtype=np.float64)
+            if vec.shape != (3,) or not np.all(np.isfinite(vec)) or not np.any(vec):
+                raise ValueError(f"PhongLight.{name} must be a non-zero finite 3-vector, got {vec!r}")
+            object.__setattr__(self, name, tuple(vec / np.linalg.norm(vec)))
+        weights = (self.ambient, self.diffuse, self.specular, self.shininess)
+        if not all(np.isfinite(weights)) or min(weights) < 0:
+            raise ValueError(f"PhongLight weights must be finite and >= 0, got {weights}")
+
+    def arrays(self, levels: int) -> tuple[np.ndarray, np.ndarray]:
+        """The kernel's light vector and specular table, scaled to shade levels."""
+        scale = levels - 1
+        light = np.array([*self.direction, *self.half, self.ambient * scale + 0.5, self.diffuse * scale])
+        spec = self.specular * scale * np.linspace(0.0, 1.0, SPEC_STEPS) ** self.shininess
+        return light, spec
+
+
+@dataclass
+class _Batch:
+    """Everything the raster kernel takes besides geometry, in its compiled types."""
+
+    colors: np.ndarray
+    attr: np.ndarray
+    mode: int
+    textured: bool
+    tex: np.ndarray
+    env: np.ndarray
+    table: np.ndarray
+    light: np.ndarray
+    spec: np.ndarray
+
+
+def _array(value, name: str, dtype, shape: tuple) -> np.ndarray:
+    """``value`` as a C-contiguous writeable array of ``dtype``; ``None`` in ``shape`` is free."""
+    arr = np.asarray(value)
+    if arr.ndim != len(shape) or any(want is not None and got != want for got, want in zip(arr.shape, shape)):
+        want = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
+        raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
+    if dtype == np.uint8 and arr.dtype != np.uint8:
+        raise ValueError(f"{name} must be uint8 palette indices, got {arr.dtype}")
+    return np.require(arr, dtype=dtype, requirements=("C", "W", "A"))
+
+
+def _need(shading: str, **given) -> None:
+    missing = [k for k, v in given.items() if v is None]
+    if missing:
+        raise ValueError(f"shading {shading!r} needs {', '.join(k + '=' for k in missing)}")
+
+
+def _face_colors(color, n_tris: int) -> np.ndarray:
+    col = np.asarray(color)
+    if col.ndim == 0:
+        if not 0 <= int(col) <= 255:
+            raise ValueError(f"color must be a palette index 0..255, got {color}")
+        return np.full(n_tris, int(col), dtype=np.uint8)
+    if col.shape != (n_tris,):
+        raise ValueError(f"color must be an index or one per triangle ({n_tris},), got shape {col.shape}")
+    if col.dtype != np.uint8:
+        if col.size and (col.min() < 0 or col.max() > 255):
+            raise ValueError(f"color indices must be 0..255, got {col.min()}..{col.max()}")
+        col = col.astype(np.uint8)
+    return np.ascontiguousarray(col)
+
+
+def _batch(shading, n_verts, n_tris, color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong):
+    """Check a shading's attributes and pack them (see ``kernel`` for the attribute columns)."""
+    if shading not in SHADINGS:
+        raise ValueError(f"unknown shading {shading!r}; expected one of {', '.join(SHADINGS)}")
+    mode = SHADINGS.index(shading)
+    attr = np.zeros((n_verts, kernel.N_ATTR))
+    tex, env, table, light, spec = _NO_TEXTURE, _NO_TEXTURE, _NO_TABLE, _NO_LIGHT, _NO_SPEC
+    if shading in ("gouraud", "texture_gouraud", "phong_env", "phong"):
+        _need(shading, shade_table=shade_table)
+        table = _array(shade_table, "shade_table", np.uint8, (None, 256))
+        if table.shape[0] < 1:
+            raise ValueError("shade_table needs at least one level")
+    if shading in ("gouraud", "texture_gouraud"):
+        _need(shading, intensity=intensity)
+        attr[:, kernel.A_I] = _array(intensity, "intensity", np.float64, (n_verts,))
+    textured = shading in ("texture_affine", "texture_persp", "texture_gouraud")
+    if shading in ("phong_env", "phong") and (uv is not None or texture is not None):
+        _need(shading + " with a texture", uv=uv, texture=texture)
+        textured = True
+    if textured:
+        _need(shading, uv=uv, texture=texture)
+        attr[:, kernel.A_U : kernel.A_V + 1] = _array(uv, "uv", np.float64, (n_verts, 2))
+        tex = _array(texture, "texture", np.uint8, (256, 256))
+    if shading == "envmap":
+        _need(shading, env_uv=env_uv, env_map=env_map)
+        attr[:, kernel.A_U : kernel.A_V + 1] = _array(env_uv, "env_uv", np.float64, (n_verts, 2))
+        tex = _array(env_map, "env_map", np.uint8, (256, 256))
+    if shading == "phong_env":
+        _need(shading, env_uv=env_uv, env_map=env_map)
+        attr[:, kernel.A_EU : kernel.A_EV + 1] = _array(env_uv, "env_uv", np.float64, (n_verts, 2))
+        env = _array(env_map, "env_map", np.uint8, (256, 256))
+        if int(env.max()) >= table.shape[0]:
+            env = np.minimum(env, table.shape[0] - 1)
+    if shading == "phong":
+        _need(shading, normals=normals, phong=phong)
+        attr[:, kernel.A_NX : kernel.A_NZ + 1] = _array(normals, "normals", np.float64, (n_verts, 3))
+        light, spec = phong.arrays(table.shape[0])
+    return _Batch(_face_colors(color, n_tris), attr, mode, textured, tex, env, table, light, spec)
+
+
+def _target(fb) -> tuple[np.ndarray, np.ndarray]:
+    pixels, zbuf = fb.pixels, fb.zbuf
+    if pixels.dtype != np.uint8 or pixels.ndim != 2 or zbuf.dtype != np.float32 or zbuf.shape != pixels.shape:
+        raise ValueError("framebuffer needs (H, W) uint8 pixels and a float32 zbuf of the same shape")
+    if not (pixels.flags.c_contiguous and zbuf.flags.c_contiguous and pixels.flags.writeable and zbuf.flags.writeable):
+        raise ValueError("framebuffer arrays must be C-contiguous and writeable")
+    return pixels, zbuf
+
+
+def _triangles(tris, n_verts: int) -> np.ndarray:
+    arr = np.asarray(tris)
+    if arr.size == 0:
+        return np.zeros((0, 3), dtype=np.int64)
+    if arr.ndim != 2 or arr.shape[1] != 3 or not np.issubdtype(arr.dtype, np.integer):
+        raise ValueError(f"tris must be (T, 3) integer vertex indices, got {arr.dtype} {arr.shape}")
+    lo, hi = int(arr.min()), int(arr.max())
+    if lo < 0 or hi >= n_verts:
+        raise ValueError(f"tris index vertices 0..{n_verts - 1}, got {lo}..{hi}")
+    return np.ascontiguousarray(arr, dtype=np.int64)
+
+
+def _raster(fb, xy, inv_z, tris, b: _Batch, ztest, zwrite, cull, span) -> int:
+    if int(span) < 1:
+        raise ValueError(f"span must be >= 1 pixels, got {span}")
+    pixels, zbuf = _target(fb)
+    return int(
+        kernel.raster_batch(
+            pixels, zbuf, xy, inv_z, tris, b.colors, b.attr, b.mode, bool(b.textured), b.tex, b.env, b.table,
+            b.light, b.spec, bool(ztest), bool(zwrite), bool(cull), int(span),
+        )
+    )
+
+
+def draw_triangles(
+    fb, xy, inv_z, tris, shading, *, color=0, intensity=None, uv=None, texture=None, shade_table=None,
+    env_uv=None, env_map=None, normals=None, phong=None, ztest=True, zwrite=True, cull=False, span=16,
+) -> int:
+    """Draw screen-space triangles (``xy`` pixels, y down; ``inv_z`` = 1/z); returns pixels written.
+
+    Triangles with a vertex that is not finite or beyond ±2^24 px, zero area (on the 1/16
+    grid), or, in perspective modes, ``inv_z <= 0`` draw nothing. ``cull=True`` drops back
+    faces (clockwise on screen).
+    """
+    xy = _array(xy, "xy", np.float64, (None, 2))
+    n_verts = xy.shape[0]
+    inv_z = _array(inv_z, "inv_z", np.float64, (n_verts,))
+    tris = _triangles(tris, n_verts)
+    b = _batch(shading, n_verts, len(tris), color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong)
+    if len(tris) == 0:
+        return 0
+    return _raster(fb, xy, inv_z, tris, b, ztest, zwrite, cull, span)
+
+
+def draw_mesh(
+    fb, cam_xyz, tris, shading, proj: Projection, *, color=0, intensity=None, uv=None, texture=None,
+    shade_table=None, env_uv=None, env_map=None, normals=None, phong=None, ztest=True, zwrite=True,
+    cull=True, span=16,
+) -> int:
+    """Draw camera-space triangles (x right, y up, z forward): reject and clip against the
+    frustum in 3D, project with ``proj``, rasterize; returns pixels written."""
+    xyz = _array(cam_xyz, "cam_xyz", np.float64, (None, 3))
+    n_verts = xyz.shape[0]
+    tris = _triangles(tris, n_verts)
+    b = _batch(shading, n_verts, len(tris), color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong)
+    if len(tris) == 0:
+        return 0
+    height, width = fb.pixels.shape
+    p = proj
+    reject = clip.frustum_planes(p.fx, p.fy, p.cx, p.cy, p.near, p.far, 0.0, width, 0.0, height)
+    band = clip.frustum_planes(p.fx, p.fy, p.cx, p.cy, p.near, p.far, -clip.BAND, clip.BAND, -clip.BAND, clip.BAND)
+    vert = np.ascontiguousarray(np.concatenate([xyz, b.attr], axis=1))
+    xy, inv_z, b.attr, tris, b.colors = clip.clip_project(vert, tris, b.colors, reject, band, p.fx, p.fy, p.cx, p.cy)
+    if len(tris) == 0:
+        return 0
+    return _raster(fb, xy, inv_z, tris, b, ztest, zwrite, cull, span)

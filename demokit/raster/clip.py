@@ -1,0 +1,160 @@
+"""Stage 0 for ``draw_mesh``: frustum rejection and clipping in 3D, then projection.
+
+Triangles wholly outside one frustum plane (near, far, or a screen edge) are dropped
+before anything else. Triangles crossing the near or far plane, or reaching beyond the
+2D guard band (±``BAND`` pixels, well inside the rasterizer's ``GUARD``), are clipped
+in camera space (Sutherland–Hodgman, every attribute interpolated linearly in 3D, which is
+what perspective-correct interpolation needs), so nothing behind the camera is ever divided
+by its depth and nothing wraps around. Triangles inside every clip plane pass through
+untouched, sharing their original vertices. An intersection is always computed from the
+inside vertex towards the outside one, so an edge shared by two clipped triangles gets the
+same new vertex in both (no cracks).
+
+A plane is ``(a, b, c, d)``: a point is inside when ``a x + b y + c z + d >= 0``. Screen
+planes come from ``sx = cx + fx x / z``: ``sx >= s0`` ⇔ ``fx x + (cx - s0) z >= 0`` for z > 0.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from demokit.jit import kernel
+
+#: Screen-space guard band in pixels: triangles reaching beyond it are clipped in 3D.
+BAND = float(1 << 22)
+#: Clipping a triangle by P planes leaves at most 3 + P vertices.
+MAX_POLY = 3 + 6
+
+
+def frustum_planes(fx, fy, cx, cy, near, far, x0, x1, y0, y1) -> np.ndarray:
+    """Planes for near, far and the screen box ``x0 <= sx <= x1``, ``y0 <= sy <= y1`` (sy down)."""
+    return np.array(
+        [
+            [0.0, 0.0, 1.0, -near],
+            [0.0, 0.0, -1.0, far],
+            [fx, 0.0, cx - x0, 0.0],
+            [-fx, 0.0, x1 - cx, 0.0],
+            [0.0, -fy, cy - y0, 0.0],
+            [0.0, fy, y1 - cy, 0.0],
+        ]
+    )
+
+
+@kernel
+def _distances(vert, planes):
+    d = np.empty((vert.shape[0], planes.shape[0]))
+    for i in range(vert.shape[0]):
+        for p in range(planes.shape[0]):
+            d[i, p] = planes[p, 0] * vert[i, 0] + planes[p, 1] * vert[i, 1] + planes[p, 2] * vert[i, 2] + planes[p, 3]
+    return d
+
+
+@kernel
+def _clip_polygon(poly, count, plane, out):
+    """Clip ``poly[:count]`` by one plane into ``out``; returns the new vertex count."""
+    m = 0
+    cols = poly.shape[1]
+    for k in range(count):
+        a = poly[k]
+        b = poly[(k + 1) % count]
+        da = plane[0] * a[0] + plane[1] * a[1] + plane[2] * a[2] + plane[3]
+        db = plane[0] * b[0] + plane[1] * b[1] + plane[2] * b[2] + plane[3]
+        if da >= 0.0:
+            out[m, :] = a
+            m += 1
+        if (da >= 0.0) != (db >= 0.0):
+            if da >= 0.0:
+                src, dst, ds, dd = a, b, da, db
+            else:
+                src, dst, ds, dd = b, a, db, da
+            t = ds / (ds - dd)
+            for c in range(cols):
+                out[m, c] = src[c] + t * (dst[c] - src[c])
+            m += 1
+    return m
+
+
+@kernel
+def _project(row, fx, fy, cx, cy, xy, inv_z, attr, j) -> None:
+    iz = 1.0 / row[2]
+    xy[j, 0] = cx + fx * row[0] * iz
+    xy[j, 1] = cy - fy * row[1] * iz
+    inv_z[j] = iz
+    for c in range(attr.shape[1]):
+        attr[j, c] = row[3 + c]
+
+
+@kernel
+def clip_project(vert, tris, colors, reject, clip, fx, fy, cx, cy):
+    """Reject, clip and project a mesh.
+
+    ``vert`` (V, 3 + K): camera-space x, y, z then K attributes. Returns screen ``xy``,
+    ``inv_z``, attributes, triangles and their face colours, ready for the raster kernel.
+    """
+    nv = vert.shape[0]
+    nt = tris.shape[0]
+    k = vert.shape[1] - 3
+    dr = _distances(vert, reject)
+    dc = _distances(vert, clip)
+    status = np.zeros(nt, dtype=np.int8)  # 0 drop, 1 keep, 2 clip
+    n_clip = 0
+    n_keep = 0
+    for t in range(nt):
+        i0, i1, i2 = tris[t, 0], tris[t, 1], tris[t, 2]
+        if min(i0, min(i1, i2)) < 0 or max(i0, max(i1, i2)) >= nv:
+            continue
+        outside = False
+        for p in range(reject.shape[0]):
+            if not (dr[i0, p] >= 0.0 or dr[i1, p] >= 0.0 or dr[i2, p] >= 0.0):
+                outside = True
+        if outside:
+            continue
+        crossing = False
+        for p in range(clip.shape[0]):
+            if not (dc[i0, p] >= 0.0 and dc[i1, p] >= 0.0 and dc[i2, p] >= 0.0):
+                crossing = True
+        if crossing:
+            status[t] = 2
+            n_clip += 1
+        else:
+            status[t] = 1
+            n_keep += 1
+    total_v = nv + n_clip * MAX_POLY
+    xy = np.zeros((total_v, 2))
+    inv_z = np.zeros(total_v)
+    attr = np.zeros((total_v, k))
+    out_tris = np.empty((n_keep + n_clip * (MAX_POLY - 2), 3), dtype=np.int64)
+    out_col = np.empty(out_tris.shape[0], dtype=np.uint8)
+    for i in range(nv):
+        if dc[i, 0] >= 0.0:
+            _project(vert[i], fx, fy, cx, cy, xy, inv_z, attr, i)
+    poly = np.empty((MAX_POLY + 1, vert.shape[1]))
+    tmp = np.empty_like(poly)
+    nvo = nv
+    nto = 0
+    for t in range(nt):
+        if status[t] == 1:
+            out_tris[nto, :] = tris[t]
+            out_col[nto] = colors[t]
+            nto += 1
+        elif status[t] == 2:
+            for c in range(3):
+                poly[c, :] = vert[tris[t, c]]
+            count = 3
+            for p in range(clip.shape[0]):
+                count = _clip_polygon(poly, count, clip[p], tmp)
+                poly, tmp = tmp, poly
+                if count < 3:
+                    break
+            if count < 3:
+                continue
+            for c in range(count):
+                _project(poly[c], fx, fy, cx, cy, xy, inv_z, attr, nvo + c)
+            for c in range(1, count - 1):
+                out_tris[nto, 0] = nvo
+                out_tris[nto, 1] = nvo + c
+                out_tris[nto, 2] = nvo + c + 1
+                out_col[nto] = colors[t]
+                nto += 1
+            nvo += count
+    return xy[:nvo], inv_z[:nvo], attr[:nvo], out_tris[:nto], out_col[:nto]
