@@ -1,0 +1,123 @@
+"""Titles, credits and scrollers in demokit's own bitmap font.
+
+The text is rendered once to a bool mask (per visible length) and blitted by a kernel
+that scales it by any factor (nearest texel) and can bend it along a sine wave, the
+demoscene's sine scroller. Sizes are in 320-pixel-wide units, so a title looks the same
+at every output size.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from demokit.effect import Context, Effect, Frame, Param
+from demokit.jit import kernel
+from demokit.procedural import font
+
+from ._common import colour, require_range, setting
+
+MODES = ("static", "typewriter", "scroll_up", "scroll_left")
+ALIGN = ("left", "centre", "right")
+
+
+@kernel
+def _blit(out, mask, x0, y0, scale, index, amp, freq, phase):
+    """Set ``out`` to ``index`` where the scaled, wave-bent ``mask`` has ink; clipped."""
+    h, w = out.shape
+    mh, mw = mask.shape
+    xa = max(int(math.floor(x0)), 0)
+    xb = min(int(math.ceil(x0 + mw * scale)), w)
+    for x in range(xa, xb):
+        mx = int(math.floor((x + 0.5 - x0) / scale))
+        if mx < 0 or mx >= mw:
+            continue
+        top = y0 + amp * math.sin(freq * x + phase)
+        ya = max(int(math.floor(top)), 0)
+        yb = min(int(math.ceil(top + mh * scale)), h)
+        for y in range(ya, yb):
+            my = int(math.floor((y + 0.5 - top) / scale))
+            if 0 <= my < mh and mask[my, mx]:
+                out[y, x] = index
+
+
+class Text(Effect):
+    """Text in the project's bitmap font: static, typed out, or scrolling, optionally on a sine wave.
+
+    Palette: entry ``lo + colour`` is the ink (written from ``ink``), entry ``lo + colour + 1``
+    the drop shadow when ``shadow`` is on. Needs ``colour + 1`` entries (``colour + 2``
+    with a shadow).
+    """
+
+    name = "text"
+    params = {
+        "text": Param(str, "DEMOKIT", doc="the text; \\n starts a new line"),
+        "x": Param(float, 0.5, min=-10.0, max=10.0, doc="anchor x as a fraction of the width"),
+        "y": Param(float, 0.5, min=-10.0, max=10.0, doc="anchor y (the block's vertical centre) as a fraction of the height"),
+        "scale": Param(float, 2.0, min=0.25, max=64.0, doc="font pixel size in pixels of a 320-wide screen"),
+        "align": Param("choice", "centre", choices=ALIGN, doc="which side of each line sits on the anchor"),
+        "colour": Param(int, 0, min=0, max=254, doc="ink index as an offset into the clip's palette range"),
+        "ink": Param("colour", "#ffffff", doc="colour written to the ink entry"),
+        "shadow": Param(bool, True, doc="draw a drop shadow one font pixel down-right"),
+        "shadow_ink": Param("colour", "#000000", doc="colour of the shadow entry"),
+        "mode": Param("choice", "static", choices=MODES, doc="static, typewriter, scroll_up (credits) or scroll_left (scroller)"),
+        "cps": Param(float, 12.0, min=0.1, max=1000.0, doc="typewriter: characters per second"),
+        "speed": Param(float, 30.0, min=-2000.0, max=2000.0, doc="scroll modes: pixels per second (320-wide units)"),
+        "line_gap": Param(int, 3, min=0, max=64, doc="font pixels between lines"),
+        "wave": Param(float, 0.0, min=-200.0, max=200.0, doc="sine wave amplitude in pixels (320-wide units)"),
+        "wavelength": Param(float, 80.0, min=1.0, max=10000.0, doc="sine wave length in pixels"),
+        "wave_speed": Param(float, 1.0, min=-100.0, max=100.0, doc="sine waves per second"),
+    }
+
+    def setup(self, ctx: Context) -> None:
+        self.shadow = bool(setting(ctx, self, "shadow"))
+        offset = int(setting(ctx, self, "colour"))
+        lo, _ = require_range(self, ctx.palette_range, offset + 1 + self.shadow)
+        self.ink_index = lo + offset
+        self.ink = colour(setting(ctx, self, "ink"), "ink")
+        self.shadow_ink = colour(setting(ctx, self, "shadow_ink"), "shadow_ink")
+        self.text = str(setting(ctx, self, "text")).replace("\\n", "\n")
+        self.mode = setting(ctx, self, "mode")
+        self.align = setting(ctx, self, "align")
+        # alignment uses the finished lines, so typed text does not slide sideways
+        self.widths = [font.text_width(line) for line in self.text.split("\n")]
+        self._masks: dict[int, list[np.ndarray]] = {}
+
+    def _lines(self, visible: int) -> list[np.ndarray]:
+        if visible not in self._masks:
+            self._masks = {visible: font.line_masks(self.text[:visible])}
+        return self._masks[visible]
+
+    def draw(self, frame: Frame) -> None:
+        p, fb = frame.params, frame.fb
+        unit = fb.width / 320.0
+        scale = float(p["scale"]) * unit
+        gap = int(p["line_gap"])
+        visible = len(self.text)
+        if self.mode == "typewriter":
+            visible = min(int(frame.local * float(p["cps"])), visible)
+        lines = self._lines(visible)
+        pitch = (font.HEIGHT + gap) * scale
+        block = pitch * len(self.text.split("\n")) - gap * scale
+        ax, ay = float(p["x"]) * fb.width, float(p["y"]) * fb.height - block / 2.0
+        moved = float(p["speed"]) * unit * frame.local
+        if self.mode == "scroll_up":
+            ay -= moved
+        elif self.mode == "scroll_left":
+            ax -= moved
+        amp = float(p["wave"]) * unit
+        freq = 2 * math.pi / (float(p["wavelength"]) * unit)
+        phase = 2 * math.pi * float(p["wave_speed"]) * frame.local
+        fb.palette[self.ink_index] = self.ink
+        if self.shadow:
+            fb.palette[self.ink_index + 1] = self.shadow_ink
+        for i, mask in enumerate(lines):
+            x = ax - {"left": 0.0, "centre": 0.5, "right": 1.0}[self.align] * self.widths[i] * scale
+            y = ay + i * pitch
+            if self.shadow:
+                _blit(fb.pixels, mask, x + scale, y + scale, scale, self.ink_index + 1, amp, freq, phase - freq * scale)
+            _blit(fb.pixels, mask, x, y, scale, self.ink_index, amp, freq, phase)
+
+
+EFFECTS = [Text]
