@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import os
 import struct
-import tempfile
 import zlib
 from pathlib import Path
 
 import numpy as np
 
+from demokit import atomic
 from demokit.errors import InputError
 
 _SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -38,16 +37,7 @@ def encode_indexed(pixels: np.ndarray, palette: np.ndarray, level: int = 6) -> b
 
 def write_indexed(path: str | Path, pixels: np.ndarray, palette: np.ndarray) -> None:
     """Write an 8-bit PNG atomically: a failure leaves no half-written file behind."""
-    path = Path(path)
-    data = encode_indexed(pixels, palette)
-    fd, tmp = tempfile.mkstemp(dir=path.parent or ".", prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic.write_bytes(path, encode_indexed(pixels, palette))
 
 
 def read_indexed(path: str | Path) -> tuple[np.ndarray, np.ndarray]:

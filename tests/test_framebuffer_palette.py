@@ -79,3 +79,29 @@ def test_read_rejects_non_png(tmp_path):
     bad.write_bytes(b"GIF89a")
     with pytest.raises(InputError, match="x.png.*signature"):
         read_indexed(bad)
+
+
+def test_png_gets_ordinary_file_permissions(tmp_path):
+    out = tmp_path / "f.png"
+    write_indexed(out, np.zeros((2, 2), dtype=np.uint8), pal.grey())
+    assert out.stat().st_mode & 0o777 == 0o666 & ~_umask()
+
+
+def test_a_failed_write_leaves_nothing_and_keeps_the_old_file(tmp_path):
+    from demokit import atomic
+
+    out = tmp_path / "keep.txt"
+    out.write_text("old")
+    with pytest.raises(RuntimeError):
+        with atomic.replacing(out) as tmp:
+            tmp.write_text("half")
+            raise RuntimeError("disk full")
+    assert out.read_text() == "old" and list(tmp_path.iterdir()) == [out]
+
+
+def _umask() -> int:
+    import os
+
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

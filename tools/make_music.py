@@ -14,7 +14,6 @@ The tempo (125 BPM) and length (48 bars) match ``demos/default.yaml``.
 from __future__ import annotations
 
 import argparse
-import os
 import subprocess
 import sys
 import tempfile
@@ -23,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from demokit import atomic
 from demokit.jit import kernel
 
 RATE = 22050
@@ -212,24 +212,19 @@ def ffmpeg() -> str | None:
 def write(path: Path, samples: np.ndarray) -> Path:
     """Write ``samples`` to ``path`` (.wav, or .ogg through ffmpeg's Vorbis encoder), atomically."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".wav", dir=path.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
-    try:
-        write_wav(tmp_path, samples)
-        if path.suffix.lower() == ".wav":
-            tmp_path.replace(path)
-            return path
-        exe = ffmpeg()
-        if exe is None:
-            raise SystemExit("writing OGG needs imageio-ffmpeg (pip install imageio-ffmpeg); use -o FILE.wav")
-        out_tmp = path.with_name(path.name + ".part.ogg")
-        subprocess.run([exe, "-v", "error", "-y", "-i", str(tmp_path), "-c:a", "libvorbis", "-q:a", "2",
-                        "-map_metadata", "-1", "-fflags", "+bitexact", str(out_tmp)], check=True)
-        out_tmp.replace(path)
+    if path.suffix.lower() == ".wav":
+        with atomic.replacing(path, ".wav") as tmp:
+            write_wav(tmp, samples)
         return path
-    finally:
-        tmp_path.unlink(missing_ok=True)
+    exe = ffmpeg()
+    if exe is None:
+        raise SystemExit("writing OGG needs imageio-ffmpeg (pip install imageio-ffmpeg); use -o FILE.wav")
+    with tempfile.TemporaryDirectory() as work, atomic.replacing(path, ".ogg") as tmp:
+        wav = Path(work) / "music.wav"
+        write_wav(wav, samples)
+        subprocess.run([exe, "-v", "error", "-y", "-i", str(wav), "-c:a", "libvorbis", "-q:a", "2",
+                        "-map_metadata", "-1", "-fflags", "+bitexact", str(tmp)], check=True)
+    return path
 
 
 def main(argv: list[str] | None = None) -> int:

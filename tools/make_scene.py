@@ -67,7 +67,6 @@ def write_textures(folder: Path) -> list[Path]:
         palettes.write(pal, ramp, 0, 255)
         path = folder / f"hall_{material.lower()}.png"
         write_indexed(path, textures.to_indices(textures.generate(generator), 0, 255), pal)
-        path.chmod(0o644)
         out.append(path)
     return out
 

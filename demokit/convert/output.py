@@ -8,9 +8,9 @@ any point leaves nothing behind and an existing file intact.
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
+from demokit import atomic
 from demokit.errors import UsageError
 
 
@@ -36,12 +36,4 @@ def check_output(output: Path, inputs: list[Path], force: bool) -> None:
 
 def write_atomic(output: Path, text: str, encoding: str = "latin-1") -> None:
     """Write ``text`` (its line ends as given) to ``output`` via a temporary file + rename."""
-    data = text.encode(encoding, errors="replace")
-    fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", suffix=".tmp", dir=output.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, output)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    atomic.write_bytes(output, text.encode(encoding, errors="replace"))
