@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from demokit.effect import Context, Effect, Frame, Param
+from demokit.jit import kernel
 
 
 class Solid(Effect):
@@ -23,6 +24,23 @@ class Solid(Effect):
         frame.fb.pixels[y0:y1] = frame.params["index"]
 
 
+@kernel
+def plasma_kernel(out, wave_x, wave_y, sin_dx, cos_dx, sin_dy, cos_dy, sin_r, cos_r, sin_p, cos_p, lo, n, shift):
+    """Sum the four waves per pixel and map them onto ``lo .. lo+n-1``.
+
+    No sine per pixel: the diagonal wave ``sin(a + b)`` is expanded into per-column and
+    per-row tables, the radial one ``sin(r·s − p)`` into per-pixel tables of ``sin(r·s)``
+    and ``cos(r·s)`` that are rebuilt only when the scale changes.
+    """
+    h, w = out.shape
+    for y in range(h):
+        for x in range(w):
+            v = (wave_x[x] + wave_y[y] + sin_dx[x] * cos_dy[y] + cos_dx[x] * sin_dy[y]
+                 + sin_r[y, x] * cos_p - cos_r[y, x] * sin_p)
+            k = np.int64(np.floor(((v + 4.0) / 8.0 + shift) * n)) % n
+            out[y, x] = lo + k
+
+
 class Plasma(Effect):
     """The classic sine plasma: four waves summed, mapped onto the clip's palette range."""
 
@@ -34,25 +52,32 @@ class Plasma(Effect):
     }
 
     def setup(self, ctx: Context) -> None:
-        y, x = np.mgrid[0 : ctx.height, 0 : ctx.width].astype(np.float64)
         # About three wave periods across the screen at scale 1, whatever its size.
-        self._x, self._y = x / ctx.width * 20.0, y / ctx.height * 12.5
+        self._x = np.arange(ctx.width) / ctx.width * 20.0
+        self._y = np.arange(ctx.height) / ctx.height * 12.5
+        y, x = np.mgrid[0 : ctx.height, 0 : ctx.width].astype(np.float64)
         self._r = np.hypot(x - ctx.width / 2, y - ctx.height / 2) / max(ctx.width, ctx.height) * 40.0
+        self._radial_scale = None
+
+    def _radial(self, s: float) -> tuple[np.ndarray, np.ndarray]:
+        if self._radial_scale != s:
+            self._sin_r, self._cos_r = np.sin(self._r * s), np.cos(self._r * s)
+            self._radial_scale = s
+        return self._sin_r, self._cos_r
 
     def draw(self, frame: Frame) -> None:
         p = frame.params
         phase = frame.beat * p["speed"]
         s = 1.0 / p["scale"]
-        v = (
-            np.sin(self._x * s + phase)
-            + np.sin(self._y * s - phase * 0.7)
-            + np.sin((self._x + self._y) * s * 0.5 + phase * 1.3)
-            + np.sin(self._r * s - phase * 1.9)
-        )
+        dx = self._x * s * 0.5 + phase * 1.3
+        dy = self._y * s * 0.5
+        sin_r, cos_r = self._radial(s)
         lo, hi = frame.palette_range
-        n = hi - lo + 1
-        idx = np.floor(((v + 4.0) / 8.0 + p["shift"]) * n).astype(np.int64) % n
-        frame.fb.pixels[:] = idx + lo
+        plasma_kernel(
+            frame.fb.pixels, np.sin(self._x * s + phase), np.sin(self._y * s - phase * 0.7),
+            np.sin(dx), np.cos(dx), np.sin(dy), np.cos(dy), sin_r, cos_r,
+            np.sin(phase * 1.9), np.cos(phase * 1.9), lo, hi - lo + 1, float(p["shift"]),
+        )
 
 
 EFFECTS = [Solid, Plasma]
