@@ -13,6 +13,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from demokit import assets
 from demokit import palette as pal
 from demokit.framebuffer import Framebuffer
 
@@ -65,11 +66,11 @@ class Context:
     base_dir: Path = field(default_factory=Path.cwd)
     params: dict[str, Any] = field(default_factory=dict)
     palette: np.ndarray = field(default_factory=pal.grey)
+    asset_folders: list[Path] = field(default_factory=list)
 
     def asset(self, name: str | Path) -> Path:
-        """Resolve a file name relative to the script's folder (absolute paths stay)."""
-        p = Path(name).expanduser()
-        return p if p.is_absolute() else (self.base_dir / p)
+        """Resolve a file name: the asset folders first, then the script's folder."""
+        return assets.resolve(name, [*self.asset_folders, self.base_dir])
 
 
 @dataclass

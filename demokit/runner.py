@@ -42,7 +42,7 @@ class Runner:
         effect = self.demo.registry.effects[clip.effect].cls()
         ctx = Context(
             self.demo.width, self.demo.height, clip.palette_range, self.demo.path.parent,
-            clip.values(clip.start_beat), self.demo.palette.copy(),
+            clip.values(clip.start_beat), self.demo.palette.copy(), list(self.demo.assets),
         )
         effect.setup(ctx)
         return effect

@@ -8,21 +8,22 @@ format is documented in ``docs/script-format.md``.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import yaml
-from yaml.nodes import Node, ScalarNode
+from yaml.nodes import Node, ScalarNode, SequenceNode
 
+from demokit import assets, plugins
 from demokit import palette as pal
-from demokit import plugins
 from demokit.errors import InputError, InputErrors
 from demokit.tempo import TempoMap, TimeSpec
 from demokit.timeline import Clip, PaletteEvent
 from demokit.validate import Checker, did_you_mean, param_value, shown
 
-TOP = ("title", "screen", "palette", "music", "tempo", "clips", "palette_events", "markers", "duration")
+TOP = ("title", "screen", "assets", "palette", "music", "tempo", "clips", "palette_events", "markers", "duration")
 SCREEN = ("size", "pixel_aspect", "background")
 TEMPO = ("bpm", "rows_per_beat", "beats_per_bar", "offset", "changes")
 CHANGE = ("at", "bpm")
@@ -51,6 +52,8 @@ class Demo:
     palette_events: list[PaletteEvent] = field(default_factory=list)
     markers: list[tuple[str, float]] = field(default_factory=list)
     watch_files: list[Path] = field(default_factory=list)
+    #: Folders searched for relative file names before the script's own (``--assets``, ``assets:``).
+    assets: list[Path] = field(default_factory=list)
     registry: plugins.Registry = field(default_factory=plugins.Registry)
     warnings: list[str] = field(default_factory=list)
 
@@ -76,10 +79,15 @@ def compose(path: Path) -> Node | None:
 class _Reader:
     """Reads the sections of one script; ``ch`` collects the errors."""
 
-    def __init__(self, path: Path, registry: plugins.Registry) -> None:
+    def __init__(self, path: Path, registry: plugins.Registry, assets: list[Path]) -> None:
         self.ch = Checker(path)
         self.base = path.resolve().parent
-        self.demo = Demo(path=path, registry=registry, watch_files=[path])
+        self.demo = Demo(path=path, registry=registry, watch_files=[path], assets=list(assets))
+
+    @property
+    def folders(self) -> list[Path]:
+        """Where relative file names are looked up, in order."""
+        return [*self.demo.assets, self.base]
 
     def read(self, root: Node) -> Demo:
         top = self.ch.fields(root, "the script", TOP)
@@ -88,12 +96,14 @@ class _Reader:
         d = self.demo
         if "title" in top:
             d.title = self.ch.string(top["title"], "title") or ""
+        if "assets" in top:
+            self.asset_folders(top["assets"])
         if "screen" in top:
             self.screen(top["screen"])
         if "tempo" in top:
             self.tempo(top["tempo"])
         if "music" in top:
-            d.music = self.ch.file(top["music"], "music", self.base)
+            d.music = self.ch.file(top["music"], "music", self.folders)
             if d.music:
                 d.watch_files.append(d.music)
         if "palette" in top:
@@ -112,6 +122,19 @@ class _Reader:
         d.watch_files = list(dict.fromkeys(d.watch_files + plugins.folder_files(self.base)))
         d.warnings = [str(f) for f in d.registry.failures]
         return d
+
+    def asset_folders(self, node: Node) -> None:
+        """``assets: DIR`` or a list of folders, relative to the script, searched after ``--assets``."""
+        nodes = node.value if isinstance(node, SequenceNode) else [node]
+        for item in nodes:
+            name = self.ch.string(item, "assets")
+            if name is None:
+                continue
+            folder = assets.resolve(name, [self.base])
+            if not folder.is_dir():
+                self.ch.error(item, f"assets: folder {name!r} not found (looked for {folder})")
+            else:
+                self.demo.assets.append(folder)
 
     def items(self, top: dict[str, Node], name: str) -> list[Node]:
         return (self.ch.seq(top[name], name) or []) if name in top else []
@@ -307,7 +330,7 @@ class _Reader:
             if spec is None:
                 ch.error(key, f"{what}: unknown parameter {name!r}" + did_you_mean(name, list(specs), "parameters"))
                 continue
-            out[name] = param_value(ch, value, f"{what} param {name!r}", spec, self.base, self.demo.watch_files, local)
+            out[name] = param_value(ch, value, f"{what} param {name!r}", spec, self.folders, self.demo.watch_files, local)
         return out if len(ch.errors) == before else None
 
     def event(self, node: Node, what: str) -> None:
@@ -349,20 +372,25 @@ class _Reader:
         self.demo.markers = sorted(out, key=lambda m: m[1])
 
 
-def load_demo(path: str | Path, registry: plugins.Registry | None = None) -> Demo:
+def load_demo(path: str | Path, registry: plugins.Registry | None = None, assets: Sequence[str | Path] = ()) -> Demo:
     """Read and check a demo script; :class:`InputErrors` lists every problem at once.
 
     Effects come from ``registry`` (default: installed plugins plus ``plugins/`` next to
-    the script, loaded afresh so an edited plugin file is picked up on reload).
+    the script, loaded afresh so an edited plugin file is picked up on reload). Relative
+    file names are looked up in the ``assets`` folders first, then next to the script.
     """
     path = Path(path)
+    folders = [Path(a).expanduser().resolve() for a in assets]
+    missing = [InputError(f"assets folder not found: {a}") for a in folders if not a.is_dir()]
+    if missing:
+        raise InputErrors(missing)
     try:
         root = compose(path)
     except InputError as e:
         raise InputErrors([e]) from None
     if root is None:
         raise InputErrors([InputError("the script is empty; expected a mapping with clips", path, 1, 1)])
-    reader = _Reader(path, registry if registry is not None else plugins.registry(path.parent))
+    reader = _Reader(path, registry if registry is not None else plugins.registry(path.parent), folders)
     demo = reader.read(root)
     if reader.ch.errors:
         raise InputErrors(reader.ch.errors)

@@ -18,6 +18,7 @@ from typing import Any, Callable, Sequence
 import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
+from demokit import assets
 from demokit.effect import Param
 from demokit.errors import InputError
 from demokit.palette import parse_colour
@@ -162,15 +163,16 @@ class Checker:
             self.error(node, f"{what}: {e}")
             return None
 
-    def file(self, node: Node, what: str, base_dir: Path) -> Path | None:
-        """A file name relative to the script's folder that must exist."""
+    def file(self, node: Node, what: str, folders: Sequence[Path]) -> Path | None:
+        """A file that must exist; relative names are searched in ``folders`` (see demokit.assets)."""
         value = self.string(node, what)
         if value is None:
             return None
-        path = Path(value).expanduser()
-        path = path if path.is_absolute() else base_dir / path
+        path = assets.resolve(value, folders)
         if not path.is_file():
-            self.error(node, f"{what}: file {value!r} not found (looked for {path})")
+            where = ", ".join(str(f / value) for f in folders[:-1])
+            also = f"; also looked in {where}" if where and not Path(value).expanduser().is_absolute() else ""
+            self.error(node, f"{what}: file {value!r} not found (looked for {path}{also})")
             return None
         return path
 
@@ -212,7 +214,7 @@ def _animatable(ch: Checker, node: Node, what: str, spec: Param) -> Any:
     return None if None in xyz else tuple(xyz)
 
 
-def _constant(ch: Checker, node: Node, what: str, spec: Param, base_dir: Path, files: list[Path]) -> Any:
+def _constant(ch: Checker, node: Node, what: str, spec: Param, folders: Sequence[Path], files: list[Path]) -> Any:
     kind = spec.type
     if spec.animatable:
         return _animatable(ch, node, what, spec)
@@ -224,7 +226,7 @@ def _constant(ch: Checker, node: Node, what: str, spec: Param, base_dir: Path, f
         return ch.colour(node, what)
     if kind == "choice":
         return ch.choice(node, what, spec.choices or ())
-    path = ch.file(node, what, base_dir)
+    path = ch.file(node, what, folders)
     if path is not None:
         files.append(path)
     return path
@@ -288,7 +290,7 @@ def _time_node(node: Node) -> Node:
 
 
 def param_value(
-    ch: Checker, node: Node, what: str, spec: Param, base_dir: Path, files: list[Path],
+    ch: Checker, node: Node, what: str, spec: Param, folders: Sequence[Path], files: list[Path],
     local: Callable[[TimeSpec], float],
 ) -> Any:
     """A parameter's value: a constant checked against ``spec``, or a track of keys (a
@@ -299,4 +301,4 @@ def param_value(
             ch.error(node, f"{what}: a {spec.type} parameter cannot be keyframed; only float, int and vec3 can")
             return None
         return _track(ch, node, what, spec, local)
-    return _constant(ch, node, what, spec, base_dir, files)
+    return _constant(ch, node, what, spec, folders, files)

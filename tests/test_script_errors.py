@@ -57,8 +57,8 @@ def check(tmp_path, capsys):
 
 CASES = {
     "yaml syntax": ("clips: [\n  {effect: solid\n", "3:1: invalid YAML: expected ',' or '}', but got '<stream end>'"),
-    "not a mapping": ("- 1\n- 2\n", "1:1: the script: expected a mapping with keys title, screen, palette, music, tempo, clips, palette_events, markers, duration, got a list"),
-    "unknown key": ("tmepo: {bpm: 120}\n", "1:1: unknown key 'tmepo' in the script (did you mean 'tempo'?); valid keys: title, screen, palette, music, tempo, clips, palette_events, markers, duration"),
+    "not a mapping": ("- 1\n- 2\n", "1:1: the script: expected a mapping with keys title, screen, assets, palette, music, tempo, clips, palette_events, markers, duration, got a list"),
+    "unknown key": ("tmepo: {bpm: 120}\n", "1:1: unknown key 'tmepo' in the script (did you mean 'tempo'?); valid keys: title, screen, assets, palette, music, tempo, clips, palette_events, markers, duration"),
     "duplicate key": ("title: a\ntitle: b\n", "2:1: duplicate key 'title' in the script"),
     "wrong type": ("tempo: {bpm: fast}\n", "1:14: tempo bpm: expected a number, got 'fast'"),
     "bpm range": ("tempo:\n  bpm: 0\n", "2:8: tempo bpm: 0 is out of range; expected a number above 0"),
