@@ -38,14 +38,6 @@ def parse_texture_list(text: str) -> tuple[dict[str, str], list[str]]:
     return named, unnamed
 
 
-def load_animation(path: Path, fps: float):
-    """A VUE file, or a key file (any other suffix) evaluated into one."""
-    from demokit.convert.keyfile import load_keyfile
-    from demokit.formats import load_vue
-
-    return load_vue(path) if path.suffix.lower() == ".vue" else load_keyfile(path, fps)
-
-
 class Scene3D(Effect):
     """Plays a 3D Studio ASC scene with its VUE (or key-file) animation in any shading mode.
 
@@ -75,6 +67,7 @@ class Scene3D(Effect):
     MIN_RANGE = 9
 
     def setup(self, ctx: Context) -> None:
+        from demokit.convert.keyfile import load_animation
         from demokit.engine.materials import match_textures
         from demokit.engine.renderer import Renderer
         from demokit.formats import load_scene, load_texture

@@ -166,3 +166,16 @@ def test_real_scenes_render_with_textures_by_material_name(shared_data, tmp_path
     code, _, err = run(capsys, d / "derived" / "LUDWIG.ASC", "--vue", d / "LUDWIG.VUE", "--camera", "Camera01",
                        "--shading", "phong", "--size", "80x60", "-o", tmp_path / "bust.png")
     assert code == 0, err
+
+
+def test_scene_plays_a_key_file_animation(tmp_path):
+    """--vue also takes the converter's key files (a hand-made camera path)."""
+    from demokit.cli import main
+    from demokit.pngio import read_indexed
+
+    scene = Path(__file__).resolve().parents[1] / "demos" / "hall.asc"
+    keys = scene.with_suffix(".keys")
+    out = tmp_path / "hall.png"
+    assert main(["scene", str(scene), "--vue", str(keys), "--frame", "10", "--size", "160x100", "-o", str(out)]) == 0
+    pixels, _ = read_indexed(out)
+    assert len(np.unique(pixels)) > 8

@@ -25,7 +25,7 @@ from demokit.errors import InputError, UsageError
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", type=Path, help="scene: .asc (or a .3d mesh)")
-    p.add_argument("--vue", type=Path, help="animation (.vue) to play on the scene")
+    p.add_argument("--vue", type=Path, help="animation to play on the scene: a .vue file, or a key file (.keys)")
     p.add_argument("--frame", type=float, default=None, help="frame to render (fractions interpolate); default: the first")
     p.add_argument("--size", default="640x480", help="image size WxH (default 640x480)")
     p.add_argument("--shading", default=None, metavar="MODE",
@@ -54,13 +54,14 @@ def build_renderer(args):
     """Load the files named on the command line and set up the engine for them."""
     from demokit.engine import materials as mat
     from demokit.engine.renderer import Renderer
-    from demokit.formats import load_scene, load_texture, load_vue
+    from demokit.convert.keyfile import load_animation
+    from demokit.formats import load_scene, load_texture
 
     for path in [args.file, args.vue]:
         if path is not None and not path.is_file():
             raise InputError("file not found", path)
     scene = load_scene(args.file)
-    vue = load_vue(args.vue) if args.vue else None
+    vue = load_animation(args.vue) if args.vue else None
     names = list(dict.fromkeys(n for m in scene.meshes for n in m.materials))
     named, unnamed = _texture_args(args.texture, names)
     by_material, default_path = mat.match_textures(names, named, unnamed)

@@ -274,3 +274,11 @@ def load_keyfile(path: str | Path, fps: float | None = None) -> Vue:
     except (OSError, UnicodeDecodeError) as e:
         raise InputError(f"cannot read: {e}", path) from None
     return parse_keyfile(text, path, fps)
+
+
+def load_animation(path: str | Path, fps: float | None = None) -> Vue:
+    """An animation for a scene: a ``.vue`` file as written, any other file as a key file."""
+    from demokit.formats import load_vue
+
+    path = Path(path)
+    return load_vue(path) if path.suffix.lower() == ".vue" else load_keyfile(path, fps)

@@ -1,0 +1,276 @@
+"""Write a demo's frames at a fixed rate: a folder of numbered 8-bit PNGs, or a video.
+
+The only module that runs ffmpeg (the binary bundled with imageio-ffmpeg): raw RGB frames
+go down a pipe, the music is muxed in from the render's start. Frame k is drawn at
+``start + k / fps`` by the same ``Runner.render`` the player uses, so a render is
+reproducible and equals what the player shows at that time. ``--size`` scales the
+palette indices nearest-neighbour before the palette lookup: pixels stay crisp.
+
+Outputs never replace an input: an output that is the script or one of its assets is
+refused, and a folder is written only if it is new, empty, or holds nothing but frames
+of an earlier render (those are replaced, so the folder holds exactly this render).
+A video is written to a temporary file beside the target and renamed when complete.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import IO, Callable, Protocol
+
+import numpy as np
+
+from demokit import atomic, pngio
+from demokit.clock import FixedClock
+from demokit.errors import InputError, UsageError
+from demokit.framebuffer import Framebuffer
+
+#: Video suffix → (video codec arguments, audio codec arguments) for ffmpeg.
+VIDEO_FORMATS: dict[str, tuple[list[str], list[str]]] = {
+    ".mp4": (["-c:v", "libx264", "-preset", "veryfast", "-crf", "16", "-pix_fmt", "yuv420p", "-movflags", "+faststart"], ["-c:a", "aac", "-b:a", "192k"]),
+    ".mkv": (["-c:v", "libx264", "-preset", "veryfast", "-crf", "16", "-pix_fmt", "yuv420p"], ["-c:a", "flac"]),
+    ".webm": (["-c:v", "libvpx-vp9", "-crf", "24", "-b:v", "0", "-pix_fmt", "yuv420p"], ["-c:a", "libopus", "-b:a", "160k"]),
+}
+FRAME_NAME = "frame_{:06d}.png"
+FRAME_PATTERN = re.compile(r"^frame_\d{6}\.png$")
+
+
+class FrameWriter(Protocol):
+    def write(self, pixels: np.ndarray, palette: np.ndarray) -> None: ...
+    def close(self) -> None: ...
+    def abort(self) -> None: ...
+
+
+def frame_count(start: float, end: float, fps: float) -> int:
+    """Frames in [start, end) at ``fps``: frame k shows ``start + k / fps``."""
+    return max(0, math.ceil((end - start) * fps - 1e-9))
+
+
+def scale_nearest(pixels: np.ndarray, width: int, height: int) -> np.ndarray:
+    """``pixels`` resized to ``width``×``height`` by nearest neighbour (pixel centres)."""
+    h, w = pixels.shape
+    if (w, h) == (width, height):
+        return pixels
+    rows = ((2 * np.arange(height) + 1) * h) // (2 * height)
+    cols = ((2 * np.arange(width) + 1) * w) // (2 * width)
+    return pixels[rows[:, None], cols[None, :]]
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve() or (a.exists() and b.exists() and os.path.samefile(a, b))
+    except OSError:
+        return False
+
+
+def check_output(out: Path, inputs: list[Path]) -> None:
+    """UsageError unless writing ``out`` is safe (see the module docstring)."""
+    for p in inputs:
+        if _same_file(out, p):
+            raise UsageError(f"-o {out}: that is an input of the demo ({p}); choose another output")
+    if out.suffix.lower() in VIDEO_FORMATS:
+        if out.is_dir():
+            raise UsageError(f"-o {out}: is a folder; a video needs a file name")
+        return
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"-o {out}: is a file; use a folder name for PNG frames or a {'/'.join(VIDEO_FORMATS)} name for video")
+    if out.is_dir():
+        foreign = [p.name for p in out.iterdir() if not (FRAME_PATTERN.match(p.name) and p.is_file())]
+        if foreign or any(_same_file(p, q) for p in out.iterdir() for q in inputs):
+            raise UsageError(f"-o {out}: folder is not empty and not an earlier render ({', '.join(sorted(foreign)[:3]) or 'holds an input'}); choose an empty or new folder")
+
+
+class PngFolder:
+    """Numbered 8-bit palette PNGs (``frame_000000.png`` …) in a folder."""
+
+    def __init__(self, folder: Path) -> None:
+        folder.mkdir(parents=True, exist_ok=True)
+        for old in folder.iterdir():
+            if FRAME_PATTERN.match(old.name):
+                old.unlink()
+        self.folder, self.index = folder, 0
+
+    def write(self, pixels: np.ndarray, palette: np.ndarray) -> None:
+        pngio.write_indexed(self.folder / FRAME_NAME.format(self.index), pixels, palette)
+        self.index += 1
+
+    def close(self) -> None:
+        """Every frame is already complete on disk."""
+
+    def abort(self) -> None:
+        """Frames written so far stay (each one is complete)."""
+
+
+def ffmpeg_exe() -> str:
+    """The ffmpeg binary bundled with imageio-ffmpeg (InputError naming the fix without it)."""
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        raise InputError("video output needs imageio-ffmpeg: pip install 'demokit[video]' (or render PNG frames to a folder)") from None
+    return imageio_ffmpeg.get_ffmpeg_exe()
+
+
+def _widen_pipe(pipe) -> None:
+    """Let a few frames queue in the pipe (Linux; 64 KB by default is a third of one 320×200
+    frame), so drawing the next frame overlaps with ffmpeg encoding the last one."""
+    try:
+        import fcntl
+
+        fcntl.fcntl(pipe.fileno(), getattr(fcntl, "F_SETPIPE_SZ", 1031), 1 << 20)
+    except (ImportError, OSError):
+        pass
+
+
+class VideoFile:
+    """A video through an ffmpeg pipe; ``music`` (from ``music_start`` seconds) muxed in."""
+
+    def __init__(self, path: Path, width: int, height: int, fps: float, music: Path | None = None, music_start: float = 0.0, duration: float | None = None) -> None:
+        video_args, audio_args = VIDEO_FORMATS[path.suffix.lower()]
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
+        os.close(fd)
+        self.path, self.tmp, self.width, self.height = path, Path(tmp), width, height
+        cmd = [ffmpeg_exe(), "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}", "-framerate", f"{fps:g}", "-i", "pipe:0"]
+        if music is not None:
+            cmd += ["-ss", f"{music_start:.6f}", "-i", str(music), "-map", "0:v:0", "-map", "1:a:0"] + audio_args
+        cmd += video_args + ["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"]
+        if duration is not None:
+            cmd += ["-t", f"{duration:.6f}"]
+        self._log: IO[bytes] = tempfile.TemporaryFile()
+        self._proc = subprocess.Popen(cmd + [str(self.tmp)], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self._log)
+        _widen_pipe(self._proc.stdin)
+
+    def write(self, pixels: np.ndarray, palette: np.ndarray) -> None:
+        try:
+            self._proc.stdin.write(palette[pixels].tobytes())  # type: ignore[union-attr]
+        except BrokenPipeError:
+            self._fail()
+
+    def close(self) -> None:
+        try:
+            self._proc.stdin.close()  # type: ignore[union-attr]
+        except BrokenPipeError:
+            pass
+        if self._proc.wait() != 0:
+            self._fail()
+        atomic.publish(self.tmp, self.path)
+        self._log.close()
+
+    def _fail(self) -> None:
+        self._proc.wait()
+        self._log.seek(0)
+        lines = self._log.read().decode("utf-8", "replace").strip().splitlines()
+        self.abort()
+        raise InputError(f"ffmpeg failed: {lines[-1] if lines else f'exit code {self._proc.returncode}'}", self.path)
+
+    def abort(self) -> None:
+        if self._proc.poll() is None:
+            self._proc.kill()
+            self._proc.wait()
+        self.tmp.unlink(missing_ok=True)
+        self._log.close()
+
+
+def open_output(out: Path, width: int, height: int, fps: float, music: Path | None, start: float, duration: float) -> FrameWriter:
+    """A video writer for a video suffix, a PNG folder for anything else."""
+    if out.suffix.lower() in VIDEO_FORMATS:
+        return VideoFile(out, width, height, fps, music, start, duration)
+    return PngFolder(out)
+
+
+class Progress:
+    """``42% |########        | 252/600  58.1 fps  ETA 0:06`` on a terminal; silent otherwise."""
+
+    def __init__(self, total: int, stream: IO[str] = sys.stderr, now: Callable[[], float] = time.monotonic, width: int = 30) -> None:
+        self.total, self.stream, self.now, self.width = total, stream, now, width
+        self.enabled = stream.isatty()
+        self._t0 = now()
+        self._shown = -1.0
+
+    def line(self, done: int) -> str:
+        elapsed = self.now() - self._t0
+        rate = done / elapsed if elapsed > 0 else 0.0
+        eta = (self.total - done) / rate if rate > 0 else 0.0
+        frac = done / self.total if self.total else 1.0
+        bar = "#" * int(frac * self.width)
+        m, s = divmod(int(round(eta)), 60)
+        return f"{frac:4.0%} |{bar:<{self.width}}| {done}/{self.total}  {rate:5.1f} fps  ETA {m}:{s:02d}"
+
+    def update(self, done: int) -> None:
+        if self.enabled and (done == self.total or self.now() - self._shown >= 0.1):
+            self._shown = self.now()
+            self.stream.write("\r" + self.line(done))
+            self.stream.flush()
+
+    def finish(self) -> None:
+        if self.enabled:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def render(demo, out: Path, *, fps: float = 60.0, start: float = 0.0, end: float | None = None, size: tuple[int, int] | None = None, progress: IO[str] | None = sys.stderr) -> int:
+    """Render ``demo`` frames [start, end) to ``out``; returns the number of frames written."""
+    from demokit.runner import Runner
+
+    end = demo.duration if end is None else end
+    if not end > start:
+        raise UsageError(f"nothing to render: the end ({end:g}s) is not after the start ({start:g}s)")
+    out = Path(out)
+    check_output(out, list(demo.watch_files) + [demo.path])
+    runner = Runner(demo)
+    width, height = size or (demo.width, demo.height)
+    n = frame_count(start, end, fps)
+    writer = open_output(out, width, height, fps, demo.music, start, n / fps)
+    bar = Progress(n, progress) if progress is not None else None
+    fb, clock = Framebuffer(demo.width, demo.height), FixedClock(fps, start)
+    try:
+        for k in range(n):
+            runner.render(clock.time(), fb)
+            writer.write(scale_nearest(fb.pixels, width, height), fb.palette)
+            clock.tick()
+            if bar:
+                bar.update(k + 1)
+        writer.close()
+    except BaseException:
+        writer.abort()
+        raise
+    finally:
+        if bar:
+            bar.finish()
+    return n
+
+
+def bench_video(width: int = 320, height: int = 200, frames: int = 300, suffix: str = ".mp4") -> dict[str, float]:
+    """Milliseconds per frame that video output adds to drawing the frames.
+
+    Each frame is drawn like a plasma (four sines over the screen, numpy), once without
+    output and once into a video (pipe + encode, until the file is closed). Returns
+    ``{"draw_ms", "with_video_ms", "added_ms"}`` per frame, wall time.
+    """
+    y, x = np.mgrid[0:height, 0:width] / 9.0
+    palette = np.stack([np.arange(256), np.arange(256)[::-1], (np.arange(256) * 3) % 256], axis=1).astype(np.uint8)
+
+    def draw(k: int) -> np.ndarray:
+        p = k / 20.0
+        v = np.sin(x + p) + np.sin(y - p) + np.sin((x + y) * 0.5 + p) + np.sin(np.hypot(x - 17, y - 11) - p)
+        return ((v + 4.0) * 31.9).astype(np.uint8)
+
+    def timed(writer: FrameWriter | None) -> float:
+        t0 = time.perf_counter()
+        for k in range(frames):
+            pixels = draw(k)
+            if writer is not None:
+                writer.write(pixels, palette)
+        if writer is not None:
+            writer.close()
+        return (time.perf_counter() - t0) / frames * 1000.0
+
+    with tempfile.TemporaryDirectory() as tmp:
+        draw_ms = timed(None)
+        video_ms = timed(VideoFile(Path(tmp) / f"bench{suffix}", width, height, 60.0))
+    return {"draw_ms": draw_ms, "with_video_ms": video_ms, "added_ms": video_ms - draw_ms}

@@ -1,0 +1,180 @@
+"""A real window: `demokit play` fullscreen under Xvfb + openbox, keys from xdotool.
+
+The test starts its own X server (on a display number Xvfb picks itself) and window
+manager, and stops both by PID. The player logs each key action with the exact time it
+shows (``pause t=…``); the screenshot of the whole screen must equal the renderer's frame
+at that time scaled by whole numbers and centred in black, pixel for pixel.
+"""
+
+import os
+import queue
+import shutil
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from demokit.display import fit
+from demokit.framebuffer import Framebuffer
+from demokit.player import grid_step
+from demokit.runner import Runner
+from demokit.script import load_demo
+
+TOOLS = ("Xvfb", "openbox", "xdotool", "import")
+SCREEN = (1024, 768)
+SCRIPT = """\
+title: xvfb window test
+screen: {size: 320x200}
+tempo: {bpm: 120}
+palette:
+  - {range: [0, 255], gradient: ["#000000", "#ff0000", "#ffff00", "#0000ff"]}
+clips:
+  - {effect: plasma, name: sky, start: 0, end: 64:0, params: {speed: 1}}
+  - {effect: solid, name: bar, start: 0, end: 64:0, layer: 1, params: {index: 200, top: 0.4, bottom: 0.5}}
+"""
+
+pytestmark = pytest.mark.skipif(
+    any(shutil.which(t) is None for t in TOOLS),
+    reason=f"needs {', '.join(TOOLS)} (apt: xvfb openbox xdotool imagemagick; .ci/run installs them)",
+)
+
+
+def wait_for(predicate, what: str, timeout: float = 30.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        result = predicate()
+        if result:
+            return result
+        time.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def stop(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+@pytest.fixture
+def x_display(request):
+    """DISPLAY of a fresh Xvfb with openbox running on it."""
+    read, write = os.pipe()
+    xvfb = subprocess.Popen(
+        ["Xvfb", "-displayfd", str(write), "-screen", "0", f"{SCREEN[0]}x{SCREEN[1]}x24", "-nolisten", "tcp"],
+        pass_fds=(write,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )
+    request.addfinalizer(lambda: stop(xvfb))
+    os.close(write)
+    with os.fdopen(read) as f:
+        number = f.readline().strip()
+    assert number.isdigit(), "Xvfb did not report its display number"
+    display = f":{number}"
+    env = dict(os.environ, DISPLAY=display)
+    wm = subprocess.Popen(["openbox"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    request.addfinalizer(lambda: stop(wm))
+    ready = lambda: subprocess.run(["xdotool", "get_num_desktops"], env=env, capture_output=True).returncode == 0  # noqa: E731
+    wait_for(ready, "openbox to manage the screen")
+    return display
+
+
+class Player:
+    """`demokit play` in a subprocess on the X display, its stdout lines in a queue."""
+
+    def __init__(self, script: Path, display: str):
+        self.env = dict(os.environ, DISPLAY=display, SDL_VIDEODRIVER="x11", SDL_AUDIODRIVER="dummy")
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "demokit", "play", str(script)],
+            env=self.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        )
+        self.lines: queue.Queue[str] = queue.Queue()
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self):
+        for line in self.proc.stdout:
+            self.lines.put(line.strip())
+
+    def expect(self, prefix: str, timeout: float = 30.0) -> float:
+        """Wait for the next log line starting with ``prefix``; its exact time ``t=``."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            try:
+                line = self.lines.get(timeout=0.1)
+            except queue.Empty:
+                assert self.proc.poll() is None, f"player exited: {self.proc.stderr.read()}"
+                continue
+            if line.startswith(prefix):
+                return float(line.split("t=")[1].split()[0])
+        raise AssertionError(f"no {prefix!r} line from the player")
+
+    def key(self, name: str) -> None:
+        subprocess.run(["xdotool", "key", "--clearmodifiers", name], env=self.env, check=True)
+
+    def screenshot(self) -> np.ndarray:
+        raw = subprocess.run(["import", "-window", "root", "-depth", "8", "rgb:-"], env=self.env, capture_output=True, check=True).stdout
+        return np.frombuffer(raw, np.uint8).reshape(SCREEN[1], SCREEN[0], 3)
+
+
+def expected_screen(script: Path, t: float) -> np.ndarray:
+    demo = load_demo(script)
+    fb = Framebuffer(demo.width, demo.height)
+    Runner(demo).render(t, fb)
+    lay = fit(demo.width, demo.height, demo.pixel_aspect, *SCREEN)
+    screen = np.zeros((SCREEN[1], SCREEN[0], 3), np.uint8)
+    screen[lay.y : lay.y + lay.height, lay.x : lay.x + lay.width] = np.repeat(np.repeat(fb.to_rgb(), lay.sy, 0), lay.sx, 1)
+    return screen
+
+
+def wait_for_screen(player: Player, expected: np.ndarray) -> None:
+    """The screen settles on ``expected`` (the next present after a key); report the difference."""
+    last = {}
+
+    def matches():
+        last["shot"] = player.screenshot()
+        return np.array_equal(last["shot"], expected)
+
+    try:
+        wait_for(matches, "the screen to show the frame", timeout=10)
+    except AssertionError:
+        wrong = int((last["shot"] != expected).any(axis=2).sum())
+        raise AssertionError(f"{wrong} of {expected.shape[0] * expected.shape[1]} screen pixels differ from the scaled framebuffer") from None
+
+
+def test_fullscreen_play_shows_the_frame_crisply_and_keys_pause_and_seek(x_display, tmp_path):
+    script = tmp_path / "demo.yaml"
+    script.write_text(SCRIPT)
+    tempo = load_demo(script).tempo
+    player = Player(script, x_display)
+    try:
+        player.expect("start")
+        search = ["xdotool", "search", "--onlyvisible", "--pid", str(player.proc.pid)]
+        wid = wait_for(lambda: subprocess.run(search, env=player.env, capture_output=True, text=True).stdout.split(), "the window")
+        subprocess.run(["xdotool", "windowactivate", "--sync", wid[0]], env=player.env, capture_output=True)
+
+        player.key("space")
+        paused = player.expect("pause")
+        wait_for_screen(player, expected_screen(script, paused))
+        time.sleep(0.3)
+        assert np.array_equal(player.screenshot(), expected_screen(script, paused))  # still paused
+
+        player.key("Right")
+        beat = player.expect("seek")
+        assert beat == grid_step(paused, tempo, +1)
+        wait_for_screen(player, expected_screen(script, beat))
+
+        player.key("shift+Right")
+        bar = player.expect("seek")
+        assert bar == grid_step(beat, tempo, +1, bar=True)
+        wait_for_screen(player, expected_screen(script, bar))
+
+        player.key("Escape")
+        assert player.proc.wait(timeout=20) == 0
+    finally:
+        stop(player.proc)
