@@ -4,7 +4,6 @@ import os
 import struct
 import subprocess
 import sys
-import wave
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +13,7 @@ import pytest
 from demokit import clock as clk
 from demokit.clock import FixedClock, MusicClock, WallClock, open_clock
 from demokit.tempo import TempoMap
+from sound import write_tone
 
 
 class FakeTime:
@@ -156,18 +156,8 @@ def test_pattern_seeker_snaps_to_the_start_of_a_64_row_pattern():
     assert index == 2 and start == pytest.approx(2 * pattern)
 
 
-def write_wav(path: Path, seconds=2.0, rate=22050):
-    t = np.arange(int(seconds * rate)) / rate
-    with wave.open(str(path), "wb") as w:
-        w.setnchannels(1)
-        w.setsampwidth(2)
-        w.setframerate(rate)
-        w.writeframes((np.sin(2 * np.pi * 440 * t) * 8000).astype("<i2").tobytes())
-    return path
-
-
 def test_open_clock_plays_a_wav_through_the_mixer(tmp_path):
-    c = open_clock(write_wav(tmp_path / "m.wav"), start=0.5)
+    c = open_clock(write_tone(tmp_path / "m.wav"), start=0.5)
     try:
         assert isinstance(c, MusicClock)
         first = c.time()
@@ -186,7 +176,7 @@ def test_no_audio_device_plays_silent_with_a_warning(tmp_path, monkeypatch):
     pygame.mixer.quit()
     monkeypatch.setenv("SDL_AUDIODRIVER", "no-such-driver")
     warnings = []
-    c = open_clock(write_wav(tmp_path / "m.wav"), 1.0, warn=warnings.append)
+    c = open_clock(write_tone(tmp_path / "m.wav"), 1.0, warn=warnings.append)
     assert isinstance(c, WallClock) and c.time() >= 1.0
     assert len(warnings) == 1 and "no audio device" in warnings[0] and "silent" in warnings[0]
 

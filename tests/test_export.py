@@ -14,6 +14,7 @@ from demokit.errors import InputError, UsageError
 from demokit.runner import Runner
 from demokit.framebuffer import Framebuffer
 from demokit.script import load_demo
+from sound import write_tone
 
 SCRIPT = """\
 screen: {size: 32x20}
@@ -27,19 +28,9 @@ clips:
 """
 
 
-def write_wav(path: Path, seconds=3.0, rate=22050):
-    t = np.arange(int(seconds * rate)) / rate
-    with wave.open(str(path), "wb") as w:
-        w.setnchannels(1)
-        w.setsampwidth(2)
-        w.setframerate(rate)
-        w.writeframes((np.sin(2 * np.pi * 440 * t) * 8000).astype("<i2").tobytes())
-    return path
-
-
 @pytest.fixture
 def script(tmp_path):
-    write_wav(tmp_path / "song.wav")
+    write_tone(tmp_path / "song.wav", seconds=3.0)
     path = tmp_path / "demo.yaml"
     path.write_text(SCRIPT.replace("MUSIC", "music: song.wav"))
     return path

@@ -10,17 +10,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from demokit.convert.numbers import fixed
 from demokit.errors import InputError
 from demokit.formats.model import Camera, Light, Mesh, Scene
 
 
 def number(x: float) -> str:
     """C's ``%f`` with trailing zeros stripped, as 3D Studio writes ASC numbers."""
-    x = float(x)
-    if not np.isfinite(x):
-        raise InputError(f"cannot write {x} to an ASC file: numbers must be finite")
-    s = f"{x:f}".rstrip("0").rstrip(".")
-    return "0" if s in ("-0", "") else s
+    return fixed(x, 6, "an ASC")
 
 
 def _name(name: str) -> str:

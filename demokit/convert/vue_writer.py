@@ -14,6 +14,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
+from demokit.convert.numbers import fixed
 from demokit.errors import InputError
 from demokit.formats.model import Light, Morph, Transform, Viewport, Vue, VueFrame
 
@@ -22,11 +23,7 @@ ORTHOGRAPHIC = ("top", "bottom", "left", "right", "front", "back")
 
 def number(x: float) -> str:
     """``x`` rounded to 4 decimals, trailing zeros and a negative zero removed."""
-    x = float(x)
-    if not np.isfinite(x):
-        raise InputError(f"cannot write {x} to a VUE file: numbers must be finite")
-    s = f"{x:.4f}".rstrip("0").rstrip(".")
-    return "0" if s in ("-0", "") else s
+    return fixed(x, 4, "a VUE")
 
 
 def numbers(values: Iterable[float]) -> str:
