@@ -62,17 +62,10 @@ def scale_nearest(pixels: np.ndarray, width: int, height: int) -> np.ndarray:
     return pixels[rows[:, None], cols[None, :]]
 
 
-def _same_file(a: Path, b: Path) -> bool:
-    try:
-        return a.resolve() == b.resolve() or (a.exists() and b.exists() and os.path.samefile(a, b))
-    except OSError:
-        return False
-
-
 def check_output(out: Path, inputs: list[Path]) -> None:
     """UsageError unless writing ``out`` is safe (see the module docstring)."""
     for p in inputs:
-        if _same_file(out, p):
+        if atomic.same_file(out, p):
             raise UsageError(f"-o {out}: that is an input of the demo ({p}); choose another output")
     if out.suffix.lower() in VIDEO_FORMATS:
         if out.is_dir():
@@ -82,7 +75,7 @@ def check_output(out: Path, inputs: list[Path]) -> None:
         raise UsageError(f"-o {out}: is a file; use a folder name for PNG frames or a {'/'.join(VIDEO_FORMATS)} name for video")
     if out.is_dir():
         foreign = [p.name for p in out.iterdir() if not (FRAME_PATTERN.match(p.name) and p.is_file())]
-        if foreign or any(_same_file(p, q) for p in out.iterdir() for q in inputs):
+        if foreign or any(atomic.same_file(p, q) for p in out.iterdir() for q in inputs):
             raise UsageError(f"-o {out}: folder is not empty and not an earlier render ({', '.join(sorted(foreign)[:3]) or 'holds an input'}); choose an empty or new folder")
 
 

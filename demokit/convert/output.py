@@ -7,24 +7,16 @@ any point leaves nothing behind and an existing file intact.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 from demokit import atomic
 from demokit.errors import UsageError
 
 
-def _same(a: Path, b: Path) -> bool:
-    try:
-        return a.resolve() == b.resolve() or (a.exists() and b.exists() and os.path.samefile(a, b))
-    except OSError:
-        return False
-
-
 def check_output(output: Path, inputs: list[Path], force: bool) -> None:
     """Refuse an output that is one of the inputs, or that exists (unless ``force``)."""
     for src in inputs:
-        if _same(output, src):
+        if atomic.same_file(output, src):
             raise UsageError(f"output {output} is also an input; refusing to overwrite an input")
     if output.exists() and not force:
         raise UsageError(f"output {output} exists; use --force to replace it")
