@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from demokit import cli, plugins
+from demokit import atomic, cli, plugins
 from demokit.convert import importers, output
 from demokit.convert.importers import Imported, Importer, registry
 from demokit.convert.run import convert
@@ -47,7 +47,7 @@ def test_a_failed_write_leaves_nothing_behind(tmp_path, monkeypatch):
     def boom(src, dst):
         raise OSError("disk full")
 
-    monkeypatch.setattr(output.os, "replace", boom)
+    monkeypatch.setattr(atomic.os, "replace", boom)
     with pytest.raises(OSError):
         output.write_atomic(out, "text")
     assert list(tmp_path.iterdir()) == []

@@ -65,5 +65,5 @@ def run(args: argparse.Namespace) -> int:
     start = demo_time(args.start, demo, "--start") or 0.0
     end = demo_time(args.end, demo, "--end")
     n = export.render(demo, args.output, fps=args.fps, start=start, end=end, size=args.size)
-    print(f"wrote {n} frames to {args.output}")
+    print(f"wrote {n} frame{'' if n == 1 else 's'} to {args.output}")
     return 0
