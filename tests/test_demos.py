@@ -138,13 +138,10 @@ def test_music_writes_a_wav(tmp_path):
         assert w.getnframes() == int(music.RATE * 60.0 / music.BPM * 4) + music.RATE
 
 
-def test_classic1998_replays_the_articles_scenes(shared_data, tmp_path):
-    data = shared_data / "pcu_199809"
-    for entry in data.iterdir():
-        (tmp_path / entry.name).symlink_to(entry)
-    (tmp_path / "music.ogg").symlink_to(DEMOS / "music.ogg")
-    (tmp_path / "classic1998.yaml").write_bytes((DEMOS / "classic1998.yaml").read_bytes())
-    demo = load_demo(tmp_path / "classic1998.yaml")
+def test_classic1998_replays_the_articles_scenes(shared_data):
+    """The bundled script, its music from beside it, the article's files from --assets."""
+    demo = load_demo(DEMOS / "classic1998.yaml", assets=[shared_data / "pcu_199809"])
+    assert demo.music == DEMOS / "music.ogg"
     runner = Runner(demo)
     scenes = {c.name: c for c in demo.clips if c.effect == "scene3d"}
     assert set(scenes) == {"ludwig", "pcmag"}
