@@ -13,12 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from demokit.raster import clip, kernel
-from demokit.raster.kernel import SPEC_STEPS
+from demokit.raster import batch, clip
+from demokit.raster.batch import SPEC_STEPS
 
 SHADINGS = ("flat", "gouraud", "texture_affine", "texture_persp", "texture_gouraud", "envmap", "phong_env", "phong")
 
 _NO_TEXTURE = np.zeros((256, 256), dtype=np.uint8)
+_WIDTH = {"intensity": 1, "uv": 2, "env_uv": 2, "normals": 3}
 _NO_TABLE = np.zeros((1, 256), dtype=np.uint8)
 _NO_LIGHT = np.zeros(8)
 _NO_SPEC = np.zeros(SPEC_STEPS)
@@ -92,8 +93,7 @@ class _Batch:
 
     colors: np.ndarray
     attr: np.ndarray
-    mode: int
-    textured: bool
+    kernel: object
     tex: np.ndarray
     env: np.ndarray
     table: np.ndarray
@@ -133,12 +133,14 @@ def _face_colors(color, n_tris: int) -> np.ndarray:
     return np.ascontiguousarray(col)
 
 
-def _batch(shading, n_verts, n_tris, color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong):
-    """Check a shading's attributes and pack them (see ``kernel`` for the attribute columns)."""
+def _batch(shading, n_verts, n_tris, color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong,
+           lead=None):
+    """Check a shading's attributes and pack them into one (V, K) array, the columns of
+    :func:`batch.attributes` (after ``lead``'s, when given: ``draw_mesh``'s positions)."""
     if shading not in SHADINGS:
         raise ValueError(f"unknown shading {shading!r}; expected one of {', '.join(SHADINGS)}")
     mode = SHADINGS.index(shading)
-    attr = np.zeros((n_verts, kernel.N_ATTR))
+    given = {}
     tex, env, table, light, spec = _NO_TEXTURE, _NO_TEXTURE, _NO_TABLE, _NO_LIGHT, _NO_SPEC
     if shading in ("gouraud", "texture_gouraud", "phong_env", "phong"):
         _need(shading, shade_table=shade_table)
@@ -147,30 +149,32 @@ def _batch(shading, n_verts, n_tris, color, intensity, uv, texture, shade_table,
             raise ValueError("shade_table needs at least one level")
     if shading in ("gouraud", "texture_gouraud"):
         _need(shading, intensity=intensity)
-        attr[:, kernel.A_I] = _array(intensity, "intensity", np.float64, (n_verts,))
+        given["intensity"] = _array(intensity, "intensity", np.float64, (n_verts,))[:, None]
     textured = shading in ("texture_affine", "texture_persp", "texture_gouraud")
     if shading in ("phong_env", "phong") and (uv is not None or texture is not None):
         _need(shading + " with a texture", uv=uv, texture=texture)
         textured = True
     if textured:
         _need(shading, uv=uv, texture=texture)
-        attr[:, kernel.A_U : kernel.A_V + 1] = _array(uv, "uv", np.float64, (n_verts, 2))
+        given["uv"] = _array(uv, "uv", np.float64, (n_verts, 2))
         tex = _array(texture, "texture", np.uint8, (256, 256))
-    if shading == "envmap":
+    if shading in ("envmap", "phong_env"):
         _need(shading, env_uv=env_uv, env_map=env_map)
-        attr[:, kernel.A_U : kernel.A_V + 1] = _array(env_uv, "env_uv", np.float64, (n_verts, 2))
-        tex = _array(env_map, "env_map", np.uint8, (256, 256))
-    if shading == "phong_env":
-        _need(shading, env_uv=env_uv, env_map=env_map)
-        attr[:, kernel.A_EU : kernel.A_EV + 1] = _array(env_uv, "env_uv", np.float64, (n_verts, 2))
-        env = _array(env_map, "env_map", np.uint8, (256, 256))
-        if int(env.max()) >= table.shape[0]:
-            env = np.minimum(env, table.shape[0] - 1)
+        given["env_uv"] = _array(env_uv, "env_uv", np.float64, (n_verts, 2))
+        maps = _array(env_map, "env_map", np.uint8, (256, 256))
+        if shading == "envmap":
+            tex = maps
+        else:
+            env = maps if int(maps.max()) < table.shape[0] else np.minimum(maps, table.shape[0] - 1)
     if shading == "phong":
         _need(shading, normals=normals, phong=phong)
-        attr[:, kernel.A_NX : kernel.A_NZ + 1] = _array(normals, "normals", np.float64, (n_verts, 3))
+        given["normals"] = _array(normals, "normals", np.float64, (n_verts, 3))
         light, spec = phong.arrays(table.shape[0])
-    return _Batch(_face_colors(color, n_tris), attr, mode, textured, tex, env, table, light, spec)
+    names = batch.attributes(mode, textured)
+    cols = ([] if lead is None else [lead]) + [given[name] for name in names]
+    width = sum(_WIDTH[name] for name in names) + (0 if lead is None else lead.shape[1])
+    attr = np.concatenate(cols, axis=1) if cols else np.empty((n_verts, width))
+    return _Batch(_face_colors(color, n_tris), attr, batch.compiled(mode, textured), tex, env, table, light, spec)
 
 
 def _target(fb) -> tuple[np.ndarray, np.ndarray]:
@@ -198,12 +202,8 @@ def _raster(fb, xy, inv_z, tris, b: _Batch, ztest, zwrite, cull, span) -> int:
     if int(span) < 1:
         raise ValueError(f"span must be >= 1 pixels, got {span}")
     pixels, zbuf = _target(fb)
-    return int(
-        kernel.raster_batch(
-            pixels, zbuf, xy, inv_z, tris, b.colors, b.attr, b.mode, bool(b.textured), b.tex, b.env, b.table,
-            b.light, b.spec, bool(ztest), bool(zwrite), bool(cull), int(span),
-        )
-    )
+    return int(b.kernel(pixels, zbuf, xy, inv_z, tris, b.colors, b.attr, b.tex, b.env, b.table, b.light, b.spec,
+                        bool(ztest), bool(zwrite), bool(cull), int(span)))
 
 
 def draw_triangles(
@@ -236,15 +236,15 @@ def draw_mesh(
     xyz = _array(cam_xyz, "cam_xyz", np.float64, (None, 3))
     n_verts = xyz.shape[0]
     tris = _triangles(tris, n_verts)
-    b = _batch(shading, n_verts, len(tris), color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong)
+    b = _batch(shading, n_verts, len(tris), color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong,
+               lead=xyz)
     if len(tris) == 0:
         return 0
     height, width = fb.pixels.shape
     p = proj
     reject = clip.frustum_planes(p.fx, p.fy, p.cx, p.cy, p.near, p.far, 0.0, width, 0.0, height)
     band = clip.frustum_planes(p.fx, p.fy, p.cx, p.cy, p.near, p.far, -clip.BAND, clip.BAND, -clip.BAND, clip.BAND)
-    vert = np.ascontiguousarray(np.concatenate([xyz, b.attr], axis=1))
-    xy, inv_z, b.attr, tris, b.colors = clip.clip_project(vert, tris, b.colors, reject, band, p.fx, p.fy, p.cx, p.cy)
+    xy, inv_z, b.attr, tris, b.colors = clip.clip_project(b.attr, tris, b.colors, reject, band, p.fx, p.fy, p.cx, p.cy)
     if len(tris) == 0:
         return 0
     return _raster(fb, xy, inv_z, tris, b, ztest, zwrite, cull, span)
