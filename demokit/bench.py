@@ -145,27 +145,27 @@ def run(sizes=SIZES, shadings=SHADINGS, runs: int = 7):
 
 
 STARTUP_SCRIPT = """
-import time
+import sys, time
 t0 = time.perf_counter()
 from demokit.bench import first_frames
-first_frames()
+first_frames(shadings=sys.argv[1:])
 print(time.perf_counter() - t0)
 """
 
 
-def first_frames(width: int = 320, height: int = 200) -> None:
-    """Draw one frame of every shading (what a fresh process pays before its first frame)."""
+def first_frames(width: int = 320, height: int = 200, shadings=SHADINGS) -> None:
+    """Draw one frame of each shading (what a fresh process pays before its first frame)."""
     sc = scene(width, height)
     fb = Framebuffer(width, height)
-    for shading in SHADINGS:
+    for shading in shadings:
         draw_mesh(fb, sc.xyz, sc.tris, shading, sc.proj, **sc.kwargs(shading))
 
 
-def startup() -> tuple[float, float]:
-    """Seconds a new Python process needs to draw every shading once: (wall, after start).
+def startup(shadings=SHADINGS) -> tuple[float, float]:
+    """Seconds a new Python process needs to draw one frame of each shading: (wall, after start).
 
     Run after the kernels are compiled, so it measures loading them from the numba cache.
     """
     t0 = time.perf_counter()
-    out = subprocess.run([sys.executable, "-c", STARTUP_SCRIPT], capture_output=True, text=True, check=True)
+    out = subprocess.run([sys.executable, "-c", STARTUP_SCRIPT, *shadings], capture_output=True, text=True, check=True)
     return time.perf_counter() - t0, float(out.stdout.strip().splitlines()[-1])

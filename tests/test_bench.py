@@ -24,12 +24,12 @@ def test_json_lists_one_object_per_size_and_shading(capsys):
 
 
 def test_table_has_a_row_per_case_and_the_startup_line(capsys, monkeypatch):
-    monkeypatch.setattr(bench, "startup", lambda: (0.5, 0.4))
+    monkeypatch.setattr(bench, "startup", lambda shadings: (0.5, 0.4))
     assert cli.main(["bench", "--size", "32x24", "--shading", "texture_gouraud", "--runs", "1"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].split()[:3] == ["scene", "size", "shading"]
-    assert sum("texture_gouraud" in line for line in lines) == 1
-    assert "fresh process" in lines[-1]
+    assert sum("texture_gouraud" in line for line in lines[:-1]) == 1
+    assert "fresh process, first frame (texture_gouraud)" in lines[-1]
 
 
 def test_scene_has_overdraw_about_two_at_every_size():
@@ -59,6 +59,6 @@ def test_unknown_shading_is_rejected_with_the_choices(capsys):
 
 
 def test_startup_measures_a_fresh_process():
-    wall, inner = bench.startup()
+    wall, inner = bench.startup(["flat"])
     assert wall >= inner > 0
     assert np.isfinite(wall)

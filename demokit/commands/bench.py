@@ -1,13 +1,21 @@
-"""Time the rasterizer: every shading on a fixed ~5000-triangle scene at several sizes.
+"""Time the rasterizer on a fixed scene, and (with --suite) the rest of the pipeline.
 
-Prints median ms per frame, shaded pixels, ns per shaded pixel and the first call's time
-(numba compile, or loading the cached kernels), then how long a fresh process needs to
-draw its first frame of every shading.
+The raster suite (the default) draws a fixed ~5000-triangle scene with overdraw ~2 in
+every shading at several sizes and prints median ms per frame, shaded pixels, ns per
+shaded pixel and the first call's time (numba compile, or loading the cached kernels),
+then how long a fresh process needs to draw its first frame. Other suites:
+  timeline  evaluating 200 clips with 5000 keys per frame
+  present   showing a 320x200 frame on a 1920x1080 window
+  video     what mp4 output adds per 320x200 frame
+  demo      the default demo: frames per second of effect time, 10 s to mp4
+  player    one player iteration per frame of the default demo in a 640x480 window
 
 examples:
   demokit bench
   demokit bench --size 640x480 --shading texture_gouraud --runs 21
   demokit bench --json > bench.json
+  demokit bench --suite demo --suite player
+  demokit bench --suite all --json
 """
 
 from __future__ import annotations
@@ -16,7 +24,7 @@ import argparse
 import json
 import re
 
-from demokit import bench
+from demokit import bench, bench_suites
 from demokit.errors import UsageError
 from demokit.raster import SHADINGS
 
@@ -35,6 +43,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--shading", nargs="+", action="extend", choices=SHADINGS, metavar="MODE",
                         help=f"shadings to time (default: all of {', '.join(SHADINGS)})")
     parser.add_argument("--runs", type=int, default=7, help="timed frames per case; the median is reported (default 7)")
+    parser.add_argument("--suite", action="append", choices=[*bench_suites.SUITES, "all"], metavar="NAME",
+                        help=f"what to time (repeatable): {', '.join(bench_suites.SUITES)} or all (default: raster)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -42,15 +52,39 @@ def run(args: argparse.Namespace) -> int:
     shadings = list(dict.fromkeys(args.shading)) if args.shading else list(SHADINGS)
     if args.runs < 1:
         raise UsageError(f"bad --runs {args.runs}: expected at least 1")
+    chosen = args.suite or ["raster"]
+    suites = list(bench_suites.SUITES) if "all" in chosen else list(dict.fromkeys(chosen))
+    rows = []
+    if "raster" in suites:
+        rows += _raster(sizes, shadings, args.runs, args.json)
+    for name in (s for s in suites if s != "raster"):
+        result = {"suite": name, **bench_suites.run(name)}
+        rows.append(result)
+        if not args.json:
+            print(f"\n{name}: " + "  ".join(f"{k} {_fmt(v)}" for k, v in result.items() if k != "suite"), flush=True)
     if args.json:
-        print(json.dumps(list(bench.run(sizes, shadings, args.runs)), indent=1))
-        return 0
-    head = f"{'scene':8} {'size':>10} {'shading':16} {'tris':>6} {'pixels':>9} {'ms/frame':>9} {'ns/px':>7} {'first call':>11}"
-    print(head)
-    print("-" * len(head))
-    for r in bench.run(sizes, shadings, args.runs):
-        print(f"{r['scene']:8} {r['size']:>10} {r['shading']:16} {r['triangles']:>6} {r['pixels']:>9} "
-              f"{r['ms_median']:>9.3f} {r['ns_per_pixel']:>7.2f} {r['first_call_ms']:>8.1f} ms", flush=True)
-    wall, inner = bench.startup()
-    print(f"\nfresh process, first frame of every shading: {wall:.2f} s wall ({inner:.2f} s after interpreter start)")
+        print(json.dumps(rows, indent=1))
     return 0
+
+
+def _fmt(v: float) -> str:
+    return f"{v:.0f}" if float(v).is_integer() else f"{v:.3f}"
+
+
+def _raster(sizes, shadings, runs: int, quiet: bool) -> list[dict]:
+    rows = []
+    head = f"{'scene':8} {'size':>10} {'shading':16} {'tris':>6} {'pixels':>9} {'ms/frame':>9} {'ns/px':>7} {'first call':>11}"
+    if not quiet:
+        print(head)
+        print("-" * len(head))
+    for r in bench.run(sizes, shadings, runs):
+        rows.append(r)
+        if not quiet:
+            print(f"{r['scene']:8} {r['size']:>10} {r['shading']:16} {r['triangles']:>6} {r['pixels']:>9} "
+                  f"{r['ms_median']:>9.3f} {r['ns_per_pixel']:>7.2f} {r['first_call_ms']:>8.1f} ms", flush=True)
+    if not quiet:
+        one, _ = bench.startup([shadings[0]])
+        every, inner = bench.startup(shadings)
+        print(f"\nfresh process, first frame ({shadings[0]}): {one:.2f} s wall; "
+              f"one frame of each of {len(shadings)} shadings: {every:.2f} s wall ({inner:.2f} s after interpreter start)")
+    return rows
