@@ -62,3 +62,12 @@ def test_startup_measures_a_fresh_process():
     wall, inner = bench.startup(["flat"])
     assert wall >= inner > 0
     assert np.isfinite(wall)
+
+
+def test_suites_report_their_numbers_as_json(capsys):
+    assert cli.main(["bench", "--suite", "timeline", "--suite", "present", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["suite"] for r in rows] == ["timeline", "present"]
+    timeline, present = rows
+    assert timeline["clips"] == 200 and timeline["keys"] == 5000 and timeline["ms_per_frame"] > 0
+    assert present["direct_ms"] > 0 and present["sdl_ms"] > 0 and present["headless"] == 1.0
