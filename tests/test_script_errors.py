@@ -217,17 +217,21 @@ documents = st.recursive(
 )
 
 
-@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(doc=st.dictionaries(st.sampled_from(KEYS), documents, max_size=6))
-def test_any_document_gives_a_demo_or_positioned_errors(tmp_path, doc):
-    (tmp_path / "plugins").mkdir(exist_ok=True)
-    (tmp_path / "plugins" / "probe.py").write_text(PROBE)
-    path = tmp_path / "fuzz.yaml"
+def loads_or_reports_positions(path, doc) -> None:
+    """Write ``doc`` as YAML: it must load, or fail with errors that all carry a position."""
     path.write_text(yaml.safe_dump(doc))
     try:
         load_demo(path)
     except InputErrors as e:
         assert e.errors and all(err.file == str(path) and err.line and err.column for err in e.errors)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(doc=st.dictionaries(st.sampled_from(KEYS), documents, max_size=6))
+def test_any_document_gives_a_demo_or_positioned_errors(tmp_path, doc):
+    (tmp_path / "plugins").mkdir(exist_ok=True)
+    (tmp_path / "plugins" / "probe.py").write_text(PROBE)
+    loads_or_reports_positions(tmp_path / "fuzz.yaml", doc)
 
 
 VALID = yaml.safe_load("""
@@ -276,9 +280,4 @@ def test_any_mutation_of_a_valid_script_gives_a_demo_or_positioned_errors(tmp_pa
     for k in where[:-1]:
         parent = parent[k]
     parent[where[-1]] = value
-    path = tmp_path / "fuzz.yaml"
-    path.write_text(yaml.safe_dump(doc))
-    try:
-        load_demo(path)
-    except InputErrors as e:
-        assert e.errors and all(err.file == str(path) and err.line and err.column for err in e.errors)
+    loads_or_reports_positions(tmp_path / "fuzz.yaml", doc)
