@@ -10,6 +10,7 @@ and make one numba call per batch.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -206,6 +207,16 @@ def _raster(fb, xy, inv_z, tris, b: _Batch, ztest, zwrite, cull, span) -> int:
                         bool(ztest), bool(zwrite), bool(cull), int(span)))
 
 
+@lru_cache(maxsize=32)
+def _planes(fx: float, fy: float, cx: float, cy: float, near: float, far: float, width: int,
+            height: int) -> tuple[np.ndarray, np.ndarray]:
+    """The reject planes (frustum and screen) and clip planes (frustum and guard band) of a
+    projection: the same every frame for a still camera lens, so built once."""
+    reject = clip.frustum_planes(fx, fy, cx, cy, near, far, 0.0, width, 0.0, height)
+    band = clip.frustum_planes(fx, fy, cx, cy, near, far, -clip.BAND, clip.BAND, -clip.BAND, clip.BAND)
+    return reject, band
+
+
 def draw_triangles(
     fb, xy, inv_z, tris, shading, *, color=0, intensity=None, uv=None, texture=None, shade_table=None,
     env_uv=None, env_map=None, normals=None, phong=None, ztest=True, zwrite=True, cull=False, span=16,
@@ -242,8 +253,8 @@ def draw_mesh(
         return 0
     height, width = fb.pixels.shape
     p = proj
-    reject = clip.frustum_planes(p.fx, p.fy, p.cx, p.cy, p.near, p.far, 0.0, width, 0.0, height)
-    band = clip.frustum_planes(p.fx, p.fy, p.cx, p.cy, p.near, p.far, -clip.BAND, clip.BAND, -clip.BAND, clip.BAND)
+    reject, band = _planes(float(p.fx), float(p.fy), float(p.cx), float(p.cy), float(p.near), float(p.far), width,
+                           height)
     xy, inv_z, b.attr, tris, b.colors = clip.clip_project(b.attr, tris, b.colors, reject, band, p.fx, p.fy, p.cx, p.cy)
     if len(tris) == 0:
         return 0

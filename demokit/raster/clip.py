@@ -41,12 +41,15 @@ def frustum_planes(fx, fy, cx, cy, near, far, x0, x1, y0, y1) -> np.ndarray:
 
 
 @kernel
-def _distances(vert, planes):
-    d = np.empty((vert.shape[0], planes.shape[0]))
+def _outside(vert, planes, out, bit) -> None:
+    """Or ``bit << p`` into ``out[i]`` for every vertex outside plane p (NaN counts as outside)."""
     for i in range(vert.shape[0]):
+        x, y, z = vert[i, 0], vert[i, 1], vert[i, 2]
+        m = np.int32(0)
         for p in range(planes.shape[0]):
-            d[i, p] = planes[p, 0] * vert[i, 0] + planes[p, 1] * vert[i, 1] + planes[p, 2] * vert[i, 2] + planes[p, 3]
-    return d
+            d = planes[p, 0] * x + planes[p, 1] * y + planes[p, 2] * z + planes[p, 3]
+            m |= np.int32(not d >= 0.0) << p
+        out[i] |= m * bit
 
 
 @kernel
@@ -75,13 +78,14 @@ def _clip_polygon(poly, count, plane, out):
 
 
 @kernel
-def _project(row, fx, fy, cx, cy, xy, inv_z, attr, j) -> None:
-    iz = 1.0 / row[2]
-    xy[j, 0] = cx + fx * row[0] * iz
-    xy[j, 1] = cy - fy * row[1] * iz
+def _project(src, k, fx, fy, cx, cy, xy, inv_z, attr, j) -> None:
+    """Project row ``k`` of ``src`` (x, y, z, attributes) into output vertex ``j``."""
+    iz = 1.0 / src[k, 2]
+    xy[j, 0] = cx + fx * src[k, 0] * iz
+    xy[j, 1] = cy - fy * src[k, 1] * iz
     inv_z[j] = iz
     for c in range(attr.shape[1]):
-        attr[j, c] = row[3 + c]
+        attr[j, c] = src[k, 3 + c]
 
 
 @kernel
@@ -94,8 +98,10 @@ def clip_project(vert, tris, colors, reject, clip, fx, fy, cx, cy):
     nv = vert.shape[0]
     nt = tris.shape[0]
     k = vert.shape[1] - 3
-    dr = _distances(vert, reject)
-    dc = _distances(vert, clip)
+    # Per vertex: bit p set when outside reject plane p, bit 8 + p when outside clip plane p.
+    outside = np.zeros(nv, dtype=np.int32)
+    _outside(vert, reject, outside, 1)
+    _outside(vert, clip, outside, 256)
     status = np.zeros(nt, dtype=np.int8)  # 0 drop, 1 keep, 2 clip
     n_clip = 0
     n_keep = 0
@@ -103,17 +109,10 @@ def clip_project(vert, tris, colors, reject, clip, fx, fy, cx, cy):
         i0, i1, i2 = tris[t, 0], tris[t, 1], tris[t, 2]
         if min(i0, min(i1, i2)) < 0 or max(i0, max(i1, i2)) >= nv:
             continue
-        outside = False
-        for p in range(reject.shape[0]):
-            if not (dr[i0, p] >= 0.0 or dr[i1, p] >= 0.0 or dr[i2, p] >= 0.0):
-                outside = True
-        if outside:
+        o0, o1, o2 = outside[i0], outside[i1], outside[i2]
+        if o0 & o1 & o2 & 255:  # all three outside one reject plane
             continue
-        crossing = False
-        for p in range(clip.shape[0]):
-            if not (dc[i0, p] >= 0.0 and dc[i1, p] >= 0.0 and dc[i2, p] >= 0.0):
-                crossing = True
-        if crossing:
+        if (o0 | o1 | o2) >> 8:  # some vertex outside a clip plane
             status[t] = 2
             n_clip += 1
         else:
@@ -126,15 +125,17 @@ def clip_project(vert, tris, colors, reject, clip, fx, fy, cx, cy):
     out_tris = np.empty((n_keep + n_clip * (MAX_POLY - 2), 3), dtype=np.int64)
     out_col = np.empty(out_tris.shape[0], dtype=np.uint8)
     for i in range(nv):
-        if dc[i, 0] >= 0.0:
-            _project(vert[i], fx, fy, cx, cy, xy, inv_z, attr, i)
+        if not outside[i] & 256:  # in front of the near plane
+            _project(vert, i, fx, fy, cx, cy, xy, inv_z, attr, i)
     poly = np.empty((MAX_POLY + 1, vert.shape[1]))
     tmp = np.empty_like(poly)
     nvo = nv
     nto = 0
     for t in range(nt):
         if status[t] == 1:
-            out_tris[nto, :] = tris[t]
+            out_tris[nto, 0] = tris[t, 0]
+            out_tris[nto, 1] = tris[t, 1]
+            out_tris[nto, 2] = tris[t, 2]
             out_col[nto] = colors[t]
             nto += 1
         elif status[t] == 2:
@@ -149,7 +150,7 @@ def clip_project(vert, tris, colors, reject, clip, fx, fy, cx, cy):
             if count < 3:
                 continue
             for c in range(count):
-                _project(poly[c], fx, fy, cx, cy, xy, inv_z, attr, nvo + c)
+                _project(poly, c, fx, fy, cx, cy, xy, inv_z, attr, nvo + c)
             for c in range(1, count - 1):
                 out_tris[nto, 0] = nvo
                 out_tris[nto, 1] = nvo + c
