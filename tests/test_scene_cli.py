@@ -132,24 +132,34 @@ def test_without_a_display_the_window_suggests_o(tiny, capsys, monkeypatch):
 def test_preview_loop_keys_pause_step_and_quit(tiny):
     import pygame
 
+    from demokit import scene_preview
+    from demokit.display import Display
     from demokit.engine.renderer import Renderer
     from demokit.formats import load_scene
     from demokit.formats.model import Transform, Vue, VueFrame
-    from demokit import scene_preview
     from demokit.framebuffer import Framebuffer
 
     frames = [VueFrame(n, transforms=[Transform("tri", np.eye(3), np.array([n * 0.1, 0, 0]))]) for n in range(10)]
     r = Renderer(load_scene(tiny), Vue(frames, version=201))
     fb = Framebuffer(32, 24)
     r.install_palette(fb)
-    pygame.display.init()
-    for key in (pygame.K_SPACE, pygame.K_RIGHT, pygame.K_RIGHT):
-        pygame.event.post(pygame.event.Event(pygame.KEYDOWN, key=key, mod=0, unicode="", scancode=0))
-    last = scene_preview.play(r, fb, start=3, allow_dummy=True, max_frames=2)
-    assert last == 5  # paused by Space, then stepped twice
-    pygame.display.init()
-    pygame.event.post(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_ESCAPE, mod=0, unicode="", scancode=0))
-    assert scene_preview.play(r, fb, start=7, allow_dummy=True, max_frames=50) == 7
+    display = Display(32, 24, fullscreen=False, window_size=(64, 48))
+    try:
+        for key in (pygame.K_SPACE, pygame.K_RIGHT, pygame.K_RIGHT):
+            pygame.event.post(pygame.event.Event(pygame.KEYDOWN, key=key, mod=0, unicode="", scancode=0))
+        assert scene_preview.play(r, fb, display, start=3, max_frames=2) == 5  # paused by Space, stepped twice
+        shown = display.screenshot()  # 2x scaled; the overlay sits top-left, the bottom rows are the frame's
+        assert np.array_equal(shown[-8::2, ::2], fb.palette[fb.pixels[-4:]])
+        pygame.event.post(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_ESCAPE, mod=0, unicode="", scancode=0))
+        assert scene_preview.play(r, fb, display, start=7, max_frames=50) == 7
+    finally:
+        display.close()
+
+
+def test_stepping_wraps_around_the_animation():
+    from demokit.scene_preview import step_frame
+
+    assert step_frame(9.4, 0, 9, 1) == 0 and step_frame(0.2, 0, 9, -1) == 9 and step_frame(3, 2, 5, 6) == 5
 
 
 def test_real_scenes_render_with_textures_by_material_name(shared_data, tmp_path, capsys):

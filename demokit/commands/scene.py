@@ -131,7 +131,11 @@ def run(args) -> int:
         return 0
     from demokit import scene_preview
 
-    scene_preview.play(renderer, fb, start=frame, title=args.file.name)
+    display = scene_preview.open_display(width, height, f"demokit scene: {args.file.name}")
+    try:
+        scene_preview.play(renderer, fb, display, start=frame)
+    finally:
+        display.close()
     return 0
 
 
