@@ -22,18 +22,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 
 from demokit import bench, bench_suites
+from demokit.commands._options import parse_size
 from demokit.errors import UsageError
 from demokit.raster import SHADINGS
-
-
-def _size(text: str) -> tuple[int, int]:
-    m = re.fullmatch(r"(\d+)[xX](\d+)", text.strip())
-    if not m or not (1 <= int(m[1]) <= 16384 and 1 <= int(m[2]) <= 16384):
-        raise UsageError(f"bad --size {text!r}: expected WIDTHxHEIGHT, e.g. 640x480 (1..16384 each)")
-    return int(m[1]), int(m[2])
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -48,7 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    sizes = [_size(s) for s in args.size] if args.size else list(bench.SIZES)
+    sizes = [parse_size(s) for s in args.size] if args.size else list(bench.SIZES)
     shadings = list(dict.fromkeys(args.shading)) if args.shading else list(SHADINGS)
     if args.runs < 1:
         raise UsageError(f"bad --runs {args.runs}: expected at least 1")

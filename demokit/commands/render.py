@@ -18,6 +18,7 @@ import argparse
 from pathlib import Path
 
 from demokit import scriptargs
+from demokit.commands._options import parse_size
 from demokit.errors import UsageError
 from demokit.tempo import parse_time
 
@@ -33,10 +34,10 @@ def demo_time(text: str | None, demo, option: str) -> float | None:
 
 
 def _size(text: str) -> tuple[int, int]:
-    w, _, h = text.lower().partition("x")
-    if not (w.isdigit() and h.isdigit() and 1 <= int(w) <= 16384 and 1 <= int(h) <= 16384):
-        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT such as 640x400, got {text!r}")
-    return int(w), int(h)
+    try:
+        return parse_size(text)
+    except UsageError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
 
 
 def _fps(text: str) -> float:

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from demokit import palette as pal
 from demokit import pngio
+from demokit.commands._options import parse_size
 from demokit.errors import InputError, UsageError
 
 
@@ -38,16 +39,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--compat-1998", action="store_true", help="apply VUE rotations transposed, as the 1998 engine did")
     p.add_argument("-o", "--output", type=Path, help="write this frame as an 8-bit PNG instead of opening a window")
     p.add_argument("--bench", type=int, default=None, metavar="FRAMES", help="render FRAMES frames and print the median time")
-
-
-def parse_size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise UsageError(f"--size {text!r}: expected WxH, e.g. 640x480") from None
-    if not (1 <= w <= 8192 and 1 <= h <= 8192):
-        raise UsageError(f"--size {text!r}: width and height must be 1..8192")
-    return w, h
 
 
 def build_renderer(args):
@@ -108,7 +99,7 @@ def run(args) -> int:
     from demokit.framebuffer import Framebuffer
     from demokit.raster import SHADINGS
 
-    width, height = parse_size(args.size)
+    width, height = parse_size(args.size, limit=8192)
     if args.shading is not None and args.shading not in SHADINGS:
         raise UsageError(f"--shading {args.shading!r}: expected one of {', '.join(SHADINGS)}")
     if args.bench is not None and args.bench < 1:
