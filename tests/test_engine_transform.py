@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from demokit.engine.transform import Pose, interpolate, matrix_from_quat, polar, quat_from_matrix
+from demokit.engine.transform import Pose, interpolate, polar, quat_from_matrix
+from demokit.spline import quat_to_matrix
 from demokit.formats.model import Transform
 
 
@@ -61,7 +62,7 @@ def test_quaternion_round_trip():
         k = np.array([[0, -ax[2], ax[1]], [ax[2], 0, -ax[0]], [-ax[1], ax[0], 0]])
         th = math.radians(axis_angle[3])
         r = np.eye(3) + math.sin(th) * k + (1 - math.cos(th)) * k @ k
-        assert np.allclose(matrix_from_quat(quat_from_matrix(r)), r, atol=1e-9)
+        assert np.allclose(quat_to_matrix(quat_from_matrix(r)), r, atol=1e-9)
 
 
 def test_interpolate_slerps_rotation_and_lerps_scale_and_translation():

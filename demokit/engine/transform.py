@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from demokit.formats import model
+from demokit.spline import quat_to_matrix
 
 
 @dataclass(frozen=True)
@@ -96,17 +97,6 @@ def quat_from_matrix(q: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
-def matrix_from_quat(v: np.ndarray) -> np.ndarray:
-    w, x, y, z = v / np.linalg.norm(v)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
 def slerp(q0: np.ndarray, q1: np.ndarray, s: float) -> np.ndarray:
     """Shortest-arc spherical interpolation between unit quaternions."""
     d = float(np.dot(q0, q1))
@@ -128,5 +118,5 @@ def interpolate(p0: Pose, p1: Pose, s: float) -> Pose:
         return p1
     q0, s0 = polar(p0.matrix)
     q1, s1 = polar(p1.matrix)
-    rot = matrix_from_quat(slerp(quat_from_matrix(q0), quat_from_matrix(q1), s))
+    rot = quat_to_matrix(slerp(quat_from_matrix(q0), quat_from_matrix(q1), s))
     return Pose(rot @ (s0 + s * (s1 - s0)), p0.translation + s * (p1.translation - p0.translation))
