@@ -50,8 +50,8 @@ def video() -> dict[str, float]:
 
 
 def _default_demo():
-    from demokit.scriptargs import script_path
     from demokit.script import load_demo
+    from demokit.scriptargs import script_path
 
     return load_demo(script_path(None))
 

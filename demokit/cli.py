@@ -57,7 +57,10 @@ def _plugin_commands(sub) -> None:
         try:
             impl.function(subparsers=sub)
         except Exception as exc:
-            print(f"demokit: plugin {impl.plugin_name!r} failed to add its commands: {type(exc).__name__}: {exc}", file=sys.stderr)
+            print(
+                f"demokit: plugin {impl.plugin_name!r} failed to add its commands: {type(exc).__name__}: {exc}",
+                file=sys.stderr,
+            )
 
 
 def main(argv: list[str] | None = None) -> int:

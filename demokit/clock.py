@@ -20,8 +20,9 @@ import math
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable, Protocol
+from typing import Protocol
 
 #: Music errors above this many seconds are jumps (a stall, a late start): taken at once.
 SNAP_SECONDS = 0.1
@@ -240,7 +241,11 @@ def open_clock(music: Path | None, start: float = 0.0, tempo=None, warn: Callabl
         warn(f"no audio device ({e}); playing silent")
         return WallClock(start)
     pattern_at = None
-    if Path(music).suffix.lower() in TRACKER_SUFFIXES and pygame.mixer.get_sdl_mixer_version() < (2, 6, 0) and tempo is not None:
+    if (
+        Path(music).suffix.lower() in TRACKER_SUFFIXES
+        and pygame.mixer.get_sdl_mixer_version() < (2, 6, 0)
+        and tempo is not None
+    ):
         pattern_at = pattern_seeker(tempo)
     try:
         return MusicClock(PygameMusic(Path(music), pattern_at), start)

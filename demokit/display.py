@@ -39,7 +39,9 @@ class NoDisplayError(RuntimeError):
 def _check_for_screen() -> None:
     """On Linux, no DISPLAY, no WAYLAND_DISPLAY and no chosen SDL driver means no screen."""
     env = os.environ
-    if sys.platform.startswith("linux") and not (env.get("DISPLAY") or env.get("WAYLAND_DISPLAY") or env.get("SDL_VIDEODRIVER")):
+    if sys.platform.startswith("linux") and not (
+        env.get("DISPLAY") or env.get("WAYLAND_DISPLAY") or env.get("SDL_VIDEODRIVER")
+    ):
         raise NoDisplayError("no screen found (neither DISPLAY nor WAYLAND_DISPLAY is set)")
 
 
@@ -129,7 +131,11 @@ def _warm_up() -> None:
 
 def key_name(event: pygame.event.Event) -> str:
     """A key press as ``[ctrl+][alt+][shift+]name`` with pygame's key names (``"f11"``, ``","``)."""
-    mods = [m for m, bit in (("ctrl", pygame.KMOD_CTRL), ("alt", pygame.KMOD_ALT), ("shift", pygame.KMOD_SHIFT)) if event.mod & bit]
+    mods = [
+        m
+        for m, bit in (("ctrl", pygame.KMOD_CTRL), ("alt", pygame.KMOD_ALT), ("shift", pygame.KMOD_SHIFT))
+        if event.mod & bit
+    ]
     return "+".join(mods + [pygame.key.name(event.key)])
 
 
@@ -186,7 +192,14 @@ class Display:
                 self.screen = pygame.display.set_mode(self.window_size)
             else:
                 sw, sh = self.desktop
-                lay = fit(self.width, self.height, self.pixel_aspect, int(sw * WINDOW_SHARE), int(sh * WINDOW_SHARE), self.scale)
+                lay = fit(
+                    self.width,
+                    self.height,
+                    self.pixel_aspect,
+                    int(sw * WINDOW_SHARE),
+                    int(sh * WINDOW_SHARE),
+                    self.scale,
+                )
                 self.screen = pygame.display.set_mode((lay.width, lay.height))
         except pygame.error as e:
             raise NoDisplayError(f"cannot open a window ({e})") from e
@@ -261,7 +274,9 @@ class Display:
             lut = self._lut(palette)
             buf = self.screen.get_buffer()
             try:
-                out = np.frombuffer(buf, dtype=np.uint32).reshape(self.screen.get_height(), self.screen.get_pitch() // 4)
+                out = np.frombuffer(buf, dtype=np.uint32).reshape(
+                    self.screen.get_height(), self.screen.get_pitch() // 4
+                )
                 _scale_into(pixels, lut, out, lay.x, lay.y, lay.sx, lay.sy)
                 del out
             finally:
@@ -314,7 +329,9 @@ class Display:
         pygame.display.quit()
 
 
-def bench_present(width: int = 320, height: int = 200, screen: tuple[int, int] = (1920, 1080), frames: int = 200) -> dict[str, float]:
+def bench_present(
+    width: int = 320, height: int = 200, screen: tuple[int, int] = (1920, 1080), frames: int = 200
+) -> dict[str, float]:
     """Median milliseconds to present one frame on a ``screen``-sized window.
 
     Runs on whatever video driver SDL picks (set ``SDL_VIDEODRIVER=dummy`` for a headless

@@ -30,7 +30,7 @@ class InputError(Exception):
                 where.append(str(self.column))
         return ":".join(where + [" " + self.message]) if where else self.message
 
-    def at(self, file: str | Path) -> "InputError":
+    def at(self, file: str | Path) -> InputError:
         """The same error attributed to ``file`` (parsers do not know their file name)."""
         return InputError(self.message, file, self.line, self.column)
 

@@ -21,8 +21,9 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import IO, Callable, Protocol
+from typing import IO, Protocol
 
 import numpy as np
 
@@ -33,9 +34,15 @@ from demokit.framebuffer import Framebuffer
 
 #: Video suffix → (video codec arguments, audio codec arguments) for ffmpeg.
 VIDEO_FORMATS: dict[str, tuple[list[str], list[str]]] = {
-    ".mp4": (["-c:v", "libx264", "-preset", "veryfast", "-crf", "16", "-pix_fmt", "yuv420p", "-movflags", "+faststart"], ["-c:a", "aac", "-b:a", "192k"]),
+    ".mp4": (
+        ["-c:v", "libx264", "-preset", "veryfast", "-crf", "16", "-pix_fmt", "yuv420p", "-movflags", "+faststart"],
+        ["-c:a", "aac", "-b:a", "192k"],
+    ),
     ".mkv": (["-c:v", "libx264", "-preset", "veryfast", "-crf", "16", "-pix_fmt", "yuv420p"], ["-c:a", "flac"]),
-    ".webm": (["-c:v", "libvpx-vp9", "-crf", "24", "-b:v", "0", "-pix_fmt", "yuv420p"], ["-c:a", "libopus", "-b:a", "160k"]),
+    ".webm": (
+        ["-c:v", "libvpx-vp9", "-crf", "24", "-b:v", "0", "-pix_fmt", "yuv420p"],
+        ["-c:a", "libopus", "-b:a", "160k"],
+    ),
 }
 FRAME_NAME = "frame_{:06d}.png"
 FRAME_PATTERN = re.compile(r"^frame_\d{6}\.png$")
@@ -72,11 +79,15 @@ def check_output(out: Path, inputs: list[Path]) -> None:
             raise UsageError(f"-o {out}: is a folder; a video needs a file name")
         return
     if out.exists() and not out.is_dir():
-        raise UsageError(f"-o {out}: is a file; use a folder name for PNG frames or a {'/'.join(VIDEO_FORMATS)} name for video")
+        raise UsageError(
+            f"-o {out}: is a file; use a folder name for PNG frames or a {'/'.join(VIDEO_FORMATS)} name for video"
+        )
     if out.is_dir():
         foreign = [p.name for p in out.iterdir() if not (FRAME_PATTERN.match(p.name) and p.is_file())]
         if foreign or any(atomic.same_file(p, q) for p in out.iterdir() for q in inputs):
-            raise UsageError(f"-o {out}: folder is not empty and not an earlier render ({', '.join(sorted(foreign)[:3]) or 'holds an input'}); choose an empty or new folder")
+            raise UsageError(
+                f"-o {out}: folder is not empty and not an earlier render ({', '.join(sorted(foreign)[:3]) or 'holds an input'}); choose an empty or new folder"
+            )
 
 
 class PngFolder:
@@ -105,7 +116,9 @@ def ffmpeg_exe() -> str:
     try:
         import imageio_ffmpeg
     except ImportError:
-        raise InputError("video output needs imageio-ffmpeg: pip install 'demokit[video]' (or render PNG frames to a folder)") from None
+        raise InputError(
+            "video output needs imageio-ffmpeg: pip install 'demokit[video]' (or render PNG frames to a folder)"
+        ) from None
     return imageio_ffmpeg.get_ffmpeg_exe()
 
 
@@ -123,19 +136,45 @@ def _widen_pipe(pipe) -> None:
 class VideoFile:
     """A video through an ffmpeg pipe; ``music`` (from ``music_start`` seconds) muxed in."""
 
-    def __init__(self, path: Path, width: int, height: int, fps: float, music: Path | None = None, music_start: float = 0.0, duration: float | None = None) -> None:
+    def __init__(
+        self,
+        path: Path,
+        width: int,
+        height: int,
+        fps: float,
+        music: Path | None = None,
+        music_start: float = 0.0,
+        duration: float | None = None,
+    ) -> None:
         video_args, audio_args = VIDEO_FORMATS[path.suffix.lower()]
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
         os.close(fd)
         self.path, self.tmp, self.width, self.height = path, Path(tmp), width, height
-        cmd = [ffmpeg_exe(), "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}", "-framerate", f"{fps:g}", "-i", "pipe:0"]
+        cmd = [
+            ffmpeg_exe(),
+            "-y",
+            "-loglevel",
+            "error",
+            "-f",
+            "rawvideo",
+            "-pix_fmt",
+            "rgb24",
+            "-s",
+            f"{width}x{height}",
+            "-framerate",
+            f"{fps:g}",
+            "-i",
+            "pipe:0",
+        ]
         if music is not None:
             cmd += ["-ss", f"{music_start:.6f}", "-i", str(music), "-map", "0:v:0", "-map", "1:a:0"] + audio_args
         cmd += video_args + ["-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"]
         if duration is not None:
             cmd += ["-t", f"{duration:.6f}"]
         self._log: IO[bytes] = tempfile.TemporaryFile()
-        self._proc = subprocess.Popen(cmd + [str(self.tmp)], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self._log)
+        self._proc = subprocess.Popen(
+            cmd + [str(self.tmp)], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self._log
+        )
         _widen_pipe(self._proc.stdin)
 
     def write(self, pixels: np.ndarray, palette: np.ndarray) -> None:
@@ -169,7 +208,9 @@ class VideoFile:
         self._log.close()
 
 
-def open_output(out: Path, width: int, height: int, fps: float, music: Path | None, start: float, duration: float) -> FrameWriter:
+def open_output(
+    out: Path, width: int, height: int, fps: float, music: Path | None, start: float, duration: float
+) -> FrameWriter:
     """A video writer for a video suffix, a PNG folder for anything else."""
     if out.suffix.lower() in VIDEO_FORMATS:
         return VideoFile(out, width, height, fps, music, start, duration)
@@ -179,7 +220,9 @@ def open_output(out: Path, width: int, height: int, fps: float, music: Path | No
 class Progress:
     """``42% |########        | 252/600  58.1 fps  ETA 0:06`` on a terminal; silent otherwise."""
 
-    def __init__(self, total: int, stream: IO[str] = sys.stderr, now: Callable[[], float] = time.monotonic, width: int = 30) -> None:
+    def __init__(
+        self, total: int, stream: IO[str] = sys.stderr, now: Callable[[], float] = time.monotonic, width: int = 30
+    ) -> None:
         self.total, self.stream, self.now, self.width = total, stream, now, width
         self.enabled = stream.isatty()
         self._t0 = now()
@@ -206,7 +249,16 @@ class Progress:
             self.stream.flush()
 
 
-def render(demo, out: Path, *, fps: float = 60.0, start: float = 0.0, end: float | None = None, size: tuple[int, int] | None = None, progress: IO[str] | None = sys.stderr) -> int:
+def render(
+    demo,
+    out: Path,
+    *,
+    fps: float = 60.0,
+    start: float = 0.0,
+    end: float | None = None,
+    size: tuple[int, int] | None = None,
+    progress: IO[str] | None = sys.stderr,
+) -> int:
     """Render ``demo`` frames [start, end) to ``out``; returns the number of frames written."""
     from demokit.runner import Runner
 

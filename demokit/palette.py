@@ -55,7 +55,9 @@ def fade(pal: np.ndarray, colour: Colour, amount: float, start: int = 0, end: in
     return out
 
 
-def flash(pal: np.ndarray, amount: float, colour: Colour = (255, 255, 255), start: int = 0, end: int = 255) -> np.ndarray:
+def flash(
+    pal: np.ndarray, amount: float, colour: Colour = (255, 255, 255), start: int = 0, end: int = 255
+) -> np.ndarray:
     """A flash is a fade towards (by default) white that the caller lets decay."""
     return fade(pal, colour, amount, start, end)
 

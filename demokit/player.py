@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
 
 from demokit.clock import Clock, open_clock
 from demokit.errors import InputError, InputErrors
@@ -160,7 +160,9 @@ class Player:
         except Exception as e:  # an effect's bug while editing: show it, keep playing
             self.draw_errors = _error_lines(e)
         if self.display is not None:
-            self.display.present(self.fb.pixels, self.fb.palette, self.overlay_lines() if self.overlay else None, self.errors or None)
+            self.display.present(
+                self.fb.pixels, self.fb.palette, self.overlay_lines() if self.overlay else None, self.errors or None
+            )
 
     def overlay_lines(self) -> list[str]:
         """Time, bar:beat, tempo, fps, state and the active clips."""
@@ -272,14 +274,23 @@ class Player:
         self.clock.close()
 
 
-def play(demo: Demo, *, fullscreen: bool = True, scale: int | None = None, start: float = 0.0, load: Callable[[Path], Demo] = load_demo) -> int:
+def play(
+    demo: Demo,
+    *,
+    fullscreen: bool = True,
+    scale: int | None = None,
+    start: float = 0.0,
+    load: Callable[[Path], Demo] = load_demo,
+) -> int:
     """Play ``demo`` in a window until Esc (raises NoDisplayError without a screen)."""
     from demokit.display import Display
 
     display = Display(demo.width, demo.height, demo.pixel_aspect, fullscreen=fullscreen, scale=scale, title=demo.title)
     try:
         player = Player(demo, display=display, start=start, load=load, log=lambda line: print(line, flush=True))
-        player.log(f"start t={player.t!r} screen={display.size[0]}x{display.size[1]} scale={display.layout.sx}x{display.layout.sy}")
+        player.log(
+            f"start t={player.t!r} screen={display.size[0]}x{display.size[1]} scale={display.layout.sx}x{display.layout.sy}"
+        )
         period = 1.0 / display.refresh_rate
         deadline = time.monotonic()
         try:

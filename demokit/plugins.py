@@ -176,7 +176,9 @@ def _register_from(registry: Registry, pm: pluggy.PluginManager, name: str, plug
         for cls in found:
             if cls.name in registry.effects:
                 other = registry.effects[cls.name]
-                raise ValueError(f"effect {cls.name!r} is already registered by plugin {other.plugin!r} ({other.origin})")
+                raise ValueError(
+                    f"effect {cls.name!r} is already registered by plugin {other.plugin!r} ({other.origin})"
+                )
         for cls in found:
             registry.effects[cls.name] = EffectInfo(cls.name, cls, name, origin)
 

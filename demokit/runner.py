@@ -41,8 +41,13 @@ class Runner:
     def _setup(self, clip: Clip) -> Effect:
         effect = self.demo.registry.effects[clip.effect].cls()
         ctx = Context(
-            self.demo.width, self.demo.height, clip.palette_range, self.demo.path.parent,
-            clip.values(clip.start_beat), self.demo.palette.copy(), list(self.demo.assets),
+            self.demo.width,
+            self.demo.height,
+            clip.palette_range,
+            self.demo.path.parent,
+            clip.values(clip.start_beat),
+            self.demo.palette.copy(),
+            list(self.demo.assets),
         )
         effect.setup(ctx)
         return effect

@@ -178,7 +178,10 @@ class _Reader:
             w, _, h = node.value.lower().partition("x")
             if w.isdigit() and h.isdigit() and 1 <= int(w) <= 4096 and 1 <= int(h) <= 4096:
                 return int(w), int(h)
-            self.ch.error(node, f"screen size: expected WIDTHxHEIGHT (e.g. 320x200) or [width, height] between 1 and 4096, got {shown(node)}")
+            self.ch.error(
+                node,
+                f"screen size: expected WIDTHxHEIGHT (e.g. 320x200) or [width, height] between 1 and 4096, got {shown(node)}",
+            )
             return None
         items = self.ch.seq(node, "screen size")
         if items is None:
@@ -209,8 +212,16 @@ class _Reader:
             return
         ch = self.ch
         bpm = ch.number(f["bpm"], "tempo bpm", above=0, hi=10000) if "bpm" in f else 120.0
-        rpb = ch.number(f["rows_per_beat"], "tempo rows_per_beat", lo=1, hi=256, integer=True) if "rows_per_beat" in f else 4
-        bpb = ch.number(f["beats_per_bar"], "tempo beats_per_bar", lo=1, hi=64, integer=True) if "beats_per_bar" in f else 4
+        rpb = (
+            ch.number(f["rows_per_beat"], "tempo rows_per_beat", lo=1, hi=256, integer=True)
+            if "rows_per_beat" in f
+            else 4
+        )
+        bpb = (
+            ch.number(f["beats_per_bar"], "tempo beats_per_bar", lo=1, hi=64, integer=True)
+            if "beats_per_bar" in f
+            else 4
+        )
         offset = ch.number(f["offset"], "tempo offset") if "offset" in f else 0.0
         # Carry on with defaults for bad values, so the changes are checked too.
         tempo = TempoMap(bpm or 120.0, int(rpb or 4), int(bpb or 4), offset or 0.0)
@@ -242,7 +253,9 @@ class _Reader:
             if kinds[0] == "colour":
                 stops = [self.ch.colour(f["colour"], f"{what} colour")]
             else:
-                stops = [self.ch.colour(n, f"{what} gradient") for n in self.ch.seq(f["gradient"], f"{what} gradient") or []]
+                stops = [
+                    self.ch.colour(n, f"{what} gradient") for n in self.ch.seq(f["gradient"], f"{what} gradient") or []
+                ]
                 if not stops:
                     self.ch.error(f["gradient"], f"{what} gradient: expected a list of at least one colour")
             if rng is None or not stops or None in stops:
@@ -285,8 +298,17 @@ class _Reader:
             info = self.demo.registry.effects.get(effect)
             if info is None:
                 failed = "".join(f"; note: {fail}" for fail in self.demo.registry.failures)
-                ch.error(f["effect"], f"{what}: unknown effect {effect!r}" + did_you_mean(effect, sorted(self.demo.registry.effects), "effects") + failed)
-            what = f"clip {f['name'].value!r}" if "name" in f and isinstance(f["name"], ScalarNode) else f"{what} ({effect})"
+                ch.error(
+                    f["effect"],
+                    f"{what}: unknown effect {effect!r}"
+                    + did_you_mean(effect, sorted(self.demo.registry.effects), "effects")
+                    + failed,
+                )
+            what = (
+                f"clip {f['name'].value!r}"
+                if "name" in f and isinstance(f["name"], ScalarNode)
+                else f"{what} ({effect})"
+            )
         span = self.span(f, node, what)
         name = ch.string(f["name"], f"{what} name") if "name" in f else None
         layer = ch.number(f["layer"], f"{what} layer", integer=True) if "layer" in f else 0
@@ -304,8 +326,18 @@ class _Reader:
             ch.error(f["name"], f"{what}: duplicate clip name {name!r}")
             return
         self.demo.clips.append(
-            Clip(name, effect, span[0], span[1], int(layer), prange, params, dict(info.cls.params), start_beat,
-                 (str(self.demo.path), node.start_mark.line + 1, node.start_mark.column + 1))
+            Clip(
+                name,
+                effect,
+                span[0],
+                span[1],
+                int(layer),
+                prange,
+                params,
+                dict(info.cls.params),
+                start_beat,
+                (str(self.demo.path), node.start_mark.line + 1, node.start_mark.column + 1),
+            )
         )
 
     def unique(self, base: str) -> str:
@@ -330,7 +362,9 @@ class _Reader:
             if spec is None:
                 ch.error(key, f"{what}: unknown parameter {name!r}" + did_you_mean(name, list(specs), "parameters"))
                 continue
-            out[name] = param_value(ch, value, f"{what} param {name!r}", spec, self.folders, self.demo.watch_files, local)
+            out[name] = param_value(
+                ch, value, f"{what} param {name!r}", spec, self.folders, self.demo.watch_files, local
+            )
         return out if len(ch.errors) == before else None
 
     def event(self, node: Node, what: str) -> None:
@@ -360,7 +394,9 @@ class _Reader:
         if span is None or rng is None or None in ev.values():
             return
         self.demo.palette_events.append(
-            PaletteEvent(lo=rng[0], hi=rng[1], start=span[0], end=span[1], start_beat=self.demo.tempo.beats(span[0]), **ev)
+            PaletteEvent(
+                lo=rng[0], hi=rng[1], start=span[0], end=span[1], start_beat=self.demo.tempo.beats(span[0]), **ev
+            )
         )
 
     def markers(self, node: Node) -> None:

@@ -36,11 +36,16 @@ def script_path(script: str | None) -> Path:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "script", nargs="?",
+        "script",
+        nargs="?",
         help="demo script (YAML), or a bundled demo's name (default, classic1998); default: the default demo",
     )
     parser.add_argument(
-        "--assets", action="append", default=[], metavar="DIR", type=Path,
+        "--assets",
+        action="append",
+        default=[],
+        metavar="DIR",
+        type=Path,
         help="folder searched for the script's files before the script's own folder (repeatable)",
     )
 

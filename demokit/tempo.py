@@ -19,7 +19,6 @@ import re
 from bisect import bisect_right
 from dataclasses import dataclass
 
-
 _NUMBER = r"\d+(?:\.\d*)?|\.\d+"
 _TIME = re.compile(rf"^(?P<num>{_NUMBER})\s*(?P<unit>s|b|r)?$")
 _BARS = re.compile(rf"^(?P<bar>\d+):(?P<beat>{_NUMBER})$")
@@ -46,7 +45,9 @@ def parse_time(text: str | float | int) -> TimeSpec:
     Times are never negative: a demo starts at 0.
     """
     if isinstance(text, bool):
-        raise ValueError(f"time {text!r}: expected seconds (12.5 or 12.5s), beats (16b), bars:beats (4:2) or rows (128r)")
+        raise ValueError(
+            f"time {text!r}: expected seconds (12.5 or 12.5s), beats (16b), bars:beats (4:2) or rows (128r)"
+        )
     if isinstance(text, (int, float)):
         if not math.isfinite(text) or text < 0:
             raise ValueError(f"time {text!r}: expected a finite time of at least 0")
@@ -95,7 +96,9 @@ class TempoMap:
         if not (bpm > 0 and math.isfinite(bpm)):
             raise ValueError(f"bpm {bpm!r}: expected a positive number")
         if not beat > self._beat0[-1]:
-            raise ValueError(f"a tempo change at beat {beat:g} must come after the one before it (beat {self._beat0[-1]:g})")
+            raise ValueError(
+                f"a tempo change at beat {beat:g} must come after the one before it (beat {self._beat0[-1]:g})"
+            )
         self._sec0.append(self.seconds(beat))
         self._beat0.append(beat)
         self._bpm.append(bpm)
@@ -141,9 +144,7 @@ class TempoMap:
             return spec.amount / self.rows_per_beat
         if spec.unit == "bar":
             if spec.beat >= self.beats_per_bar:
-                raise ValueError(
-                    f"bars:beats {spec}: the beat must be below beats_per_bar ({self.beats_per_bar})"
-                )
+                raise ValueError(f"bars:beats {spec}: the beat must be below beats_per_bar ({self.beats_per_bar})")
             return spec.amount * self.beats_per_bar + spec.beat
         raise ValueError(f"time {spec} is in seconds, not beats")
 

@@ -12,8 +12,9 @@ import math
 import statistics
 import time
 from bisect import bisect_right
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -134,7 +135,9 @@ class Timeline:
         return [(c, c.values(beat)) for c in self.active(t)]
 
 
-def synthetic(clips: int = 200, keys: int = 5000, tempo: TempoMap | None = None, seed: int = 0) -> tuple[Timeline, TempoMap, float]:
+def synthetic(
+    clips: int = 200, keys: int = 5000, tempo: TempoMap | None = None, seed: int = 0
+) -> tuple[Timeline, TempoMap, float]:
     """A timeline for benchmarks: ``clips`` overlapping clips sharing ``keys`` keys over
     two tracks each, modes mixed. Returns (timeline, tempo, duration in seconds)."""
     rng = np.random.default_rng(seed)
@@ -154,7 +157,11 @@ def synthetic(clips: int = 200, keys: int = 5000, tempo: TempoMap | None = None,
             params[name] = Track(ks, "loop" if i % 2 else "clamp")
         specs = {"a": Param(float), "b": Param(float, min=-1.0, max=1.0)}
         start = tempo.seconds(start_beat)
-        built.append(Clip(f"c{i}", "bench", start, tempo.seconds(start_beat + length), i % 4, (0, 255), params, specs, start_beat))
+        built.append(
+            Clip(
+                f"c{i}", "bench", start, tempo.seconds(start_beat + length), i % 4, (0, 255), params, specs, start_beat
+            )
+        )
     duration = max(c.end for c in built)
     return Timeline(built), tempo, duration
 

@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_right
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import Sequence
 
 from demokit import spline
 
@@ -77,7 +77,10 @@ class Track:
             k0, k1 = keys[i], keys[i + 1]
             cubic = None
             if k0.mode == "cubic":
-                cubic = _hermite(values[i], values[i + 1], float(t_out[i]), float(t_in[i + 1])) + (k0.ease_from, k1.ease_to)
+                cubic = _hermite(values[i], values[i + 1], float(t_out[i]), float(t_in[i + 1])) + (
+                    k0.ease_from,
+                    k1.ease_to,
+                )
             self._segments.append((k0.mode, times[i], times[i + 1] - times[i], values[i], values[i + 1], cubic))
 
     def _wrap(self, x: float) -> float:

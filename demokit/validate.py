@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import difflib
 import math
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
@@ -57,7 +58,9 @@ class Checker:
         mark = node.start_mark
         self.errors.append(InputError(message, self.source, mark.line + 1, mark.column + 1))
 
-    def fields(self, node: Node, what: str, known: Sequence[str], required: Sequence[str] = ()) -> dict[str, Node] | None:
+    def fields(
+        self, node: Node, what: str, known: Sequence[str], required: Sequence[str] = ()
+    ) -> dict[str, Node] | None:
         """A mapping's values by key; unknown, duplicate and missing keys are errors."""
         if not isinstance(node, MappingNode):
             self.error(node, f"{what}: expected a mapping with keys {', '.join(known)}, got {shown(node)}")
@@ -66,7 +69,11 @@ class Checker:
         for key, value in node.value:
             name = key.value if isinstance(key, ScalarNode) else None
             if name not in known:
-                self.error(key, f"unknown key {name if name is not None else shown(key)!r} in {what}" + did_you_mean(str(name), known, "keys"))
+                self.error(
+                    key,
+                    f"unknown key {name if name is not None else shown(key)!r} in {what}"
+                    + did_you_mean(str(name), known, "keys"),
+                )
             elif name in out:
                 self.error(key, f"duplicate key {name!r} in {what}")
             else:
@@ -99,12 +106,22 @@ class Checker:
         return list(node.value)
 
     def number(
-        self, node: Node, what: str, *, lo: float | None = None, hi: float | None = None,
-        integer: bool = False, above: float | None = None,
+        self,
+        node: Node,
+        what: str,
+        *,
+        lo: float | None = None,
+        hi: float | None = None,
+        integer: bool = False,
+        above: float | None = None,
     ) -> float | None:
         """A finite number (an int if ``integer``) within ``lo..hi`` (or strictly above ``above``)."""
         kind = "an integer" if integer else "a number"
-        ok = isinstance(node, ScalarNode) and (node.tag == _INT or (node.tag == _FLOAT and not integer)) and ":" not in node.value
+        ok = (
+            isinstance(node, ScalarNode)
+            and (node.tag == _INT or (node.tag == _FLOAT and not integer))
+            and ":" not in node.value
+        )
         value = self._constructor.construct_object(node) if ok else None
         if not ok or not math.isfinite(value):
             self.error(node, f"{what}: expected {kind}, got {shown(node)}")
@@ -261,7 +278,9 @@ def _key(ch: Checker, node: Node, what: str, spec: Param, mode: str, local: Call
     return Key(time, value, mode, *tcb)
 
 
-def _track(ch: Checker, node: Node, what: str, spec: Param, local: Callable[[TimeSpec], float]) -> Track | VecTrack | None:
+def _track(
+    ch: Checker, node: Node, what: str, spec: Param, local: Callable[[TimeSpec], float]
+) -> Track | VecTrack | None:
     parts = ch.fields(node, what, TRACK_FIELDS, required=("keys",))
     if parts is None or "keys" not in parts:
         return None
@@ -278,7 +297,10 @@ def _track(ch: Checker, node: Node, what: str, spec: Param, local: Callable[[Tim
         return None
     for i in range(1, len(keys)):
         if keys[i].time <= keys[i - 1].time:
-            ch.error(items[i], f"{what} key {i + 1}: time {shown(_time_node(items[i]))} is not after key {i}'s; key times must increase")
+            ch.error(
+                items[i],
+                f"{what} key {i + 1}: time {shown(_time_node(items[i]))} is not after key {i}'s; key times must increase",
+            )
             return None
     return VecTrack(keys, outside) if spec.type == "vec3" else Track(keys, outside)
 
@@ -290,7 +312,12 @@ def _time_node(node: Node) -> Node:
 
 
 def param_value(
-    ch: Checker, node: Node, what: str, spec: Param, folders: Sequence[Path], files: list[Path],
+    ch: Checker,
+    node: Node,
+    what: str,
+    spec: Param,
+    folders: Sequence[Path],
+    files: list[Path],
     local: Callable[[TimeSpec], float],
 ) -> Any:
     """A parameter's value: a constant checked against ``spec``, or a track of keys (a

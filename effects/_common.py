@@ -52,11 +52,19 @@ def require_range(effect: type[Effect] | Effect, palette_range: tuple[int, int],
 def texture_params(texture: str = "marble", palette: str = "marble") -> dict[str, Param]:
     """The parameter trio every textured 2D effect declares."""
     return {
-        "texture": Param("choice", texture, choices=tuple(textures.GENERATORS),
-                         doc="generated 256×256 texture (used when no image is given)"),
+        "texture": Param(
+            "choice",
+            texture,
+            choices=tuple(textures.GENERATORS),
+            doc="generated 256×256 texture (used when no image is given)",
+        ),
         "image": Param("path", None, doc="picture file used as the texture instead (scaled to 256×256)"),
-        "palette": Param("choice", palette, choices=palettes.names(),
-                         doc="colour ramp spread over the clip's palette range for a generated texture"),
+        "palette": Param(
+            "choice",
+            palette,
+            choices=palettes.names(),
+            doc="colour ramp spread over the clip's palette range for a generated texture",
+        ),
     }
 
 
@@ -86,8 +94,13 @@ def load_picture(path: Path) -> np.ndarray:
     return palette[pixels]
 
 
-def range_texture(ctx: Context, effect: type[Effect] | Effect, lo: int, hi: int,
-                  keys: tuple[str, str, str] = ("image", "texture", "palette")) -> RangeTexture:
+def range_texture(
+    ctx: Context,
+    effect: type[Effect] | Effect,
+    lo: int,
+    hi: int,
+    keys: tuple[str, str, str] = ("image", "texture", "palette"),
+) -> RangeTexture:
     """The clip's texture: the picture its ``keys[0]`` parameter names fitted into lo..hi,
     else the generated field ``keys[1]`` through the ramp ``keys[2]``."""
     image_key, texture_key, palette_key = keys
@@ -96,13 +109,22 @@ def range_texture(ctx: Context, effect: type[Effect] | Effect, lo: int, hi: int,
         idx, cols = palettes.fit_image(load_picture(ctx.asset(image)), lo, hi)
         return RangeTexture(idx, cols, lo)
     field = textures.generate(setting(ctx, effect, texture_key))
-    return RangeTexture(textures.to_indices(field, lo, hi), palettes.colours(setting(ctx, effect, palette_key), hi - lo + 1), lo)
+    return RangeTexture(
+        textures.to_indices(field, lo, hi), palettes.colours(setting(ctx, effect, palette_key), hi - lo + 1), lo
+    )
 
 
 def render_once(
-    cls: type[Effect], params: dict[str, Any] | None = None, *, size: tuple[int, int] = (320, 200),
-    t: float = 1.0, palette_range: tuple[int, int] = (0, 255), duration: float = 4.0,
-    base_dir: Path | None = None, effect: Effect | None = None, fb: Framebuffer | None = None,
+    cls: type[Effect],
+    params: dict[str, Any] | None = None,
+    *,
+    size: tuple[int, int] = (320, 200),
+    t: float = 1.0,
+    palette_range: tuple[int, int] = (0, 255),
+    duration: float = 4.0,
+    base_dir: Path | None = None,
+    effect: Effect | None = None,
+    fb: Framebuffer | None = None,
 ) -> tuple[Effect, Framebuffer]:
     """Set up ``cls`` with defaults overridden by ``params`` and draw one frame at clip time ``t``.
 

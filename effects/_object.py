@@ -25,12 +25,22 @@ from ._common import RangeTexture, range_texture, setting
 MODEL_TO_CAMERA = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
 
 OBJECT_PARAMS: dict[str, Param] = {
-    "shape": Param("choice", "torus", choices=tuple(meshes.GENERATORS), doc="built-in mesh (used when no mesh file is given)"),
+    "shape": Param(
+        "choice", "torus", choices=tuple(meshes.GENERATORS), doc="built-in mesh (used when no mesh file is given)"
+    ),
     "mesh": Param("path", None, doc="an .asc or .3d file to show instead of the built-in shape"),
     "object": Param(str, "", doc="name of the mesh in that file (empty: all of them)"),
-    "rotation": Param("vec3", (20.0, 0.0, 0.0), min=-1e6, max=1e6, doc="degrees about the screen's x, y, z axes (added to spin × time)"),
+    "rotation": Param(
+        "vec3",
+        (20.0, 0.0, 0.0),
+        min=-1e6,
+        max=1e6,
+        doc="degrees about the screen's x, y, z axes (added to spin × time)",
+    ),
     "spin": Param("vec3", (0.0, 45.0, 10.0), min=-3600.0, max=3600.0, doc="degrees per second about x, y, z"),
-    "position": Param("vec3", (0.0, 0.0, 3.5), min=-1e4, max=1e4, doc="x right, y up, z distance from the eye (object radius is 1)"),
+    "position": Param(
+        "vec3", (0.0, 0.0, 3.5), min=-1e4, max=1e4, doc="x right, y up, z distance from the eye (object radius is 1)"
+    ),
     "scale": Param(float, 1.0, min=0.0, max=100.0, doc="size multiplier (0 draws nothing)"),
     "fov": Param(float, 60.0, min=1.0, max=170.0, doc="horizontal field of view in degrees"),
 }
@@ -45,7 +55,9 @@ def surface_params(palette: str) -> dict[str, Param]:
     return {
         "texture": Param("choice", NONE, choices=(NONE, *textures.GENERATORS), doc="also texture the object"),
         "texture_image": Param("path", None, doc="picture used as that texture instead"),
-        "texture_palette": Param("choice", palette, choices=palettes.names(), doc="colour ramp for a generated texture"),
+        "texture_palette": Param(
+            "choice", palette, choices=palettes.names(), doc="colour ramp for a generated texture"
+        ),
     }
 
 
@@ -53,7 +65,7 @@ def wants_texture(ctx: Context, effect) -> bool:
     return bool(setting(ctx, effect, "texture_image")) or setting(ctx, effect, "texture") != NONE
 
 
-def surface(ctx: Context, effect, solid: "Solid", lo: int, hi: int) -> RangeTexture | None:
+def surface(ctx: Context, effect, solid: Solid, lo: int, hi: int) -> RangeTexture | None:
     """The object's texture in the clip's range, or None (none asked for, or the mesh is unmapped)."""
     if not wants_texture(ctx, effect) or solid.uv is None:
         return None
@@ -70,11 +82,11 @@ class Solid:
     uv: np.ndarray | None
 
     @classmethod
-    def from_mesh(cls, mesh, normals: np.ndarray, uv_texels: np.ndarray | None) -> "Solid":
+    def from_mesh(cls, mesh, normals: np.ndarray, uv_texels: np.ndarray | None) -> Solid:
         v = np.asarray(mesh.vertices, dtype=np.float64) @ MODEL_TO_CAMERA.T
         return cls(v, np.asarray(mesh.faces, dtype=np.int64), normals @ MODEL_TO_CAMERA.T, uv_texels)
 
-    def normalised(self) -> "Solid":
+    def normalised(self) -> Solid:
         """Centred on its bounding box, scaled to radius 1."""
         if not len(self.vertices):
             return self

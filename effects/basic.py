@@ -35,8 +35,14 @@ def plasma_kernel(out, wave_x, wave_y, sin_dx, cos_dx, sin_dy, cos_dy, sin_r, co
     h, w = out.shape
     for y in range(h):
         for x in range(w):
-            v = (wave_x[x] + wave_y[y] + sin_dx[x] * cos_dy[y] + cos_dx[x] * sin_dy[y]
-                 + sin_r[y, x] * cos_p - cos_r[y, x] * sin_p)
+            v = (
+                wave_x[x]
+                + wave_y[y]
+                + sin_dx[x] * cos_dy[y]
+                + cos_dx[x] * sin_dy[y]
+                + sin_r[y, x] * cos_p
+                - cos_r[y, x] * sin_p
+            )
             k = np.int64(np.floor(((v + 4.0) / 8.0 + shift) * n)) % n
             out[y, x] = lo + k
 
@@ -74,9 +80,20 @@ class Plasma(Effect):
         sin_r, cos_r = self._radial(s)
         lo, hi = frame.palette_range
         plasma_kernel(
-            frame.fb.pixels, np.sin(self._x * s + phase), np.sin(self._y * s - phase * 0.7),
-            np.sin(dx), np.cos(dx), np.sin(dy), np.cos(dy), sin_r, cos_r,
-            np.sin(phase * 1.9), np.cos(phase * 1.9), lo, hi - lo + 1, float(p["shift"]),
+            frame.fb.pixels,
+            np.sin(self._x * s + phase),
+            np.sin(self._y * s - phase * 0.7),
+            np.sin(dx),
+            np.cos(dx),
+            np.sin(dy),
+            np.cos(dy),
+            sin_r,
+            cos_r,
+            np.sin(phase * 1.9),
+            np.cos(phase * 1.9),
+            lo,
+            hi - lo + 1,
+            float(p["shift"]),
         )
 
 

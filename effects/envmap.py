@@ -71,8 +71,18 @@ class EnvMap(Effect):
         if self.texture is None:
             draw_mesh(fb, xyz, self.solid.faces, "envmap", proj, env_uv=uv, env_map=self.env_map)
         else:
-            draw_mesh(fb, xyz, self.solid.faces, "phong_env", proj, env_uv=uv, env_map=self.env_map,
-                      uv=self.solid.uv, texture=self.texture.pixels, shade_table=self.table)
+            draw_mesh(
+                fb,
+                xyz,
+                self.solid.faces,
+                "phong_env",
+                proj,
+                env_uv=uv,
+                env_map=self.env_map,
+                uv=self.solid.uv,
+                texture=self.texture.pixels,
+                shade_table=self.table,
+            )
 
 
 EFFECTS = [EnvMap]

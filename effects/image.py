@@ -47,12 +47,18 @@ class Image(Effect):
     name = "image"
     params = {
         **texture_params("marble", "marble"),
-        "fit": Param("choice", "cover", choices=FITS,
-                     doc="cover: fill the screen; contain: show it all; stretch: exactly the screen; none: 1 pixel per pixel (320-wide units)"),
+        "fit": Param(
+            "choice",
+            "cover",
+            choices=FITS,
+            doc="cover: fill the screen; contain: show it all; stretch: exactly the screen; none: 1 pixel per pixel (320-wide units)",
+        ),
         "zoom": Param(float, 1.0, min=0.01, max=100.0, doc="extra magnification after fitting"),
         "x": Param(float, 0.5, min=-10.0, max=10.0, doc="where the picture's centre sits, fraction of the width"),
         "y": Param(float, 0.5, min=-10.0, max=10.0, doc="where the picture's centre sits, fraction of the height"),
-        "scroll_x": Param(float, 0.0, min=-1e4, max=1e4, doc="pixels per second the picture moves right (320-wide units)"),
+        "scroll_x": Param(
+            float, 0.0, min=-1e4, max=1e4, doc="pixels per second the picture moves right (320-wide units)"
+        ),
         "scroll_y": Param(float, 0.0, min=-1e4, max=1e4, doc="pixels per second the picture moves down"),
         "tile": Param(bool, False, doc="repeat the picture to fill the screen"),
     }

@@ -42,16 +42,31 @@ class Phong(Effect):
     name = "phong"
     params = {
         **_object.OBJECT_PARAMS,
-        "shape": Param("choice", "knot", choices=_object.OBJECT_PARAMS["shape"].choices,
-                       doc="built-in mesh (used when no mesh file is given)"),
-        "mode": Param("choice", "env", choices=("env", "true"), doc="env: highlight gradient map (1998); true: per-pixel Phong"),
-        "light": Param("vec3", (-0.6, 0.7, 1.0), min=-1e3, max=1e3,
-                       doc="direction towards the light: x right, y up, z towards the viewer"),
-        "spot": Param(float, 0.3, min=0.05, max=1.0, doc="highlight size: where it falls to half, as the sine of the angle"),
+        "shape": Param(
+            "choice",
+            "knot",
+            choices=_object.OBJECT_PARAMS["shape"].choices,
+            doc="built-in mesh (used when no mesh file is given)",
+        ),
+        "mode": Param(
+            "choice", "env", choices=("env", "true"), doc="env: highlight gradient map (1998); true: per-pixel Phong"
+        ),
+        "light": Param(
+            "vec3",
+            (-0.6, 0.7, 1.0),
+            min=-1e3,
+            max=1e3,
+            doc="direction towards the light: x right, y up, z towards the viewer",
+        ),
+        "spot": Param(
+            float, 0.3, min=0.05, max=1.0, doc="highlight size: where it falls to half, as the sine of the angle"
+        ),
         "strength": Param(float, 0.8, min=0.0, max=4.0, doc="highlight brightness (1 = the ramp's top)"),
         "ambient": Param(float, 0.08, min=0.0, max=1.0, doc="light where nothing shines"),
         "diffuse": Param(float, 0.55, min=0.0, max=2.0, doc="weight of the diffuse term n·l"),
-        "palette": Param("choice", "gold", choices=palettes.names(), doc="ramp dark → colour → highlight over the range"),
+        "palette": Param(
+            "choice", "gold", choices=palettes.names(), doc="ramp dark → colour → highlight over the range"
+        ),
         **_object.surface_params("marble"),
     }
 
@@ -78,10 +93,20 @@ class Phong(Effect):
         if self.texture is not None:
             looks |= {"uv": self.solid.uv, "texture": self.texture.pixels}
         if self.mode == "true":
-            draw_mesh(fb, xyz, self.solid.faces, "phong", proj, normals=normals, phong=textures.phong_light(*light), **looks)
+            draw_mesh(
+                fb, xyz, self.solid.faces, "phong", proj, normals=normals, phong=textures.phong_light(*light), **looks
+            )
         else:
-            draw_mesh(fb, xyz, self.solid.faces, "phong_env", proj, env_uv=env_uv(normals),
-                      env_map=textures.phong_map(LEVELS, *light), **looks)
+            draw_mesh(
+                fb,
+                xyz,
+                self.solid.faces,
+                "phong_env",
+                proj,
+                env_uv=env_uv(normals),
+                env_map=textures.phong_map(LEVELS, *light),
+                **looks,
+            )
 
 
 EFFECTS = [Phong]

@@ -48,7 +48,9 @@ class Scene3D(Effect):
     name = "scene3d"
     params = {
         "scene": Param("path", None, doc="the .asc (or .3d) scene file"),
-        "animation": Param("path", None, doc="a .vue animation or a key file (.keys / .yaml); none: the scene as exported"),
+        "animation": Param(
+            "path", None, doc="a .vue animation or a key file (.keys / .yaml); none: the scene as exported"
+        ),
         "shading": Param("choice", "texture_gouraud", choices=SHADINGS, doc="how every mesh is drawn"),
         "textures": Param(str, "", doc="MATERIAL=IMAGE pairs, or images matched to materials by name, comma-separated"),
         "camera": Param(str, "", doc="name of an ASC camera to look through (empty: the animation's viewport)"),
@@ -58,7 +60,9 @@ class Scene3D(Effect):
         "fov": Param(float, 0.0, min=0.0, max=170.0, doc="horizontal field of view in degrees (0: the camera's lens)"),
         "fps": Param(float, 30.0, min=0.01, max=1000.0, doc="animation frames per second of clip time"),
         "frame": Param(float, -1.0, min=-1.0, max=1e7, doc="the animation frame to show (negative: follow the clock)"),
-        "start_frame": Param(float, 0.0, min=0.0, max=1e7, doc="frame shown at the clip's start when following the clock"),
+        "start_frame": Param(
+            float, 0.0, min=0.0, max=1e7, doc="frame shown at the clip's start when following the clock"
+        ),
         "loop": Param(bool, True, doc="wrap around at the animation's end (else hold the last frame)"),
         "background": Param("colour", "#000000", doc="colour of palette entry lo, where no triangle is"),
         "clear": Param(bool, True, doc="fill the screen with the background first (off: draw over lower layers)"),
@@ -81,13 +85,16 @@ class Scene3D(Effect):
         vue = load_animation(ctx.asset(animation), float(setting(ctx, self, "fps"))) if animation else None
         named, unnamed = parse_texture_list(str(setting(ctx, self, "textures")))
         materials = [n for m in scene.meshes for n in m.materials]
-        paths, default = match_textures(materials, {k: ctx.asset(v) for k, v in named.items()}, [ctx.asset(u) for u in unnamed])
+        paths, default = match_textures(
+            materials, {k: ctx.asset(v) for k, v in named.items()}, [ctx.asset(u) for u in unnamed]
+        )
         cache: dict[Path, tuple[np.ndarray, np.ndarray]] = {}
         for p in [*paths.values(), *([default] if default else [])]:
             cache.setdefault(p, load_texture(p))
         try:
             self.renderer = Renderer(
-                scene, vue,
+                scene,
+                vue,
                 textures={m: cache[p] for m, p in paths.items()},
                 default_texture=cache[default] if default else None,
                 shading=setting(ctx, self, "shading"),

@@ -54,14 +54,18 @@ class Text(Effect):
     params = {
         "text": Param(str, "DEMOKIT", doc="the text; \\n starts a new line"),
         "x": Param(float, 0.5, min=-10.0, max=10.0, doc="anchor x as a fraction of the width"),
-        "y": Param(float, 0.5, min=-10.0, max=10.0, doc="anchor y (the block's vertical centre) as a fraction of the height"),
+        "y": Param(
+            float, 0.5, min=-10.0, max=10.0, doc="anchor y (the block's vertical centre) as a fraction of the height"
+        ),
         "scale": Param(float, 2.0, min=0.25, max=64.0, doc="font pixel size in pixels of a 320-wide screen"),
         "align": Param("choice", "centre", choices=ALIGN, doc="which side of each line sits on the anchor"),
         "colour": Param(int, 0, min=0, max=254, doc="ink index as an offset into the clip's palette range"),
         "ink": Param("colour", "#ffffff", doc="colour written to the ink entry"),
         "shadow": Param(bool, True, doc="draw a drop shadow one font pixel down-right"),
         "shadow_ink": Param("colour", "#000000", doc="colour of the shadow entry"),
-        "mode": Param("choice", "static", choices=MODES, doc="static, typewriter, scroll_up (credits) or scroll_left (scroller)"),
+        "mode": Param(
+            "choice", "static", choices=MODES, doc="static, typewriter, scroll_up (credits) or scroll_left (scroller)"
+        ),
         "cps": Param(float, 12.0, min=0.1, max=1000.0, doc="typewriter: characters per second"),
         "speed": Param(float, 30.0, min=-2000.0, max=2000.0, doc="scroll modes: pixels per second (320-wide units)"),
         "line_gap": Param(int, 3, min=0, max=64, doc="font pixels between lines"),

@@ -59,8 +59,9 @@ class Transition(Effect):
     name = "transition"
     params = {
         "mode": Param("choice", "wipe_right", choices=MODES, doc="the shape of the transition"),
-        "amount": Param(float, -1.0, min=-1.0, max=1.0,
-                        doc="coverage 0..1; a negative value follows the clip's progress"),
+        "amount": Param(
+            float, -1.0, min=-1.0, max=1.0, doc="coverage 0..1; a negative value follows the clip's progress"
+        ),
         "reverse": Param(bool, False, doc="start covered and uncover (1 - amount)"),
         "colour": Param("colour", "#000000", doc="the covering colour"),
     }

@@ -59,7 +59,9 @@ class Tunnel(Effect):
         "centre_x": Param(float, 0.0, min=-1.0, max=1.0, doc="axis position, -1 left edge .. 1 right edge"),
         "centre_y": Param(float, 0.0, min=-1.0, max=1.0, doc="axis position, -1 top .. 1 bottom"),
         "radius": Param(float, 1.0, min=0.05, max=20.0, doc="tube radius (texture depth scale)"),
-        "fog": Param(float, 0.6, min=0.01, max=10.0, doc="distance from the axis (screen heights) where walls are fully lit"),
+        "fog": Param(
+            float, 0.6, min=0.01, max=10.0, doc="distance from the axis (screen heights) where walls are fully lit"
+        ),
         "repeat": Param(int, 2, min=1, max=16, doc="texture repeats around the tube"),
         **texture_params("marble", "ice"),
     }

@@ -118,8 +118,16 @@ class Water(Effect):
             self._key, self._step = key, 0
         if step > self._step:
             self._cur, self._prev = _advance(
-                self._cur, self._prev, self._step, step - self._step, key[2] / STEPS_PER_SECOND,
-                key[5], key[6], key[3], key[4])
+                self._cur,
+                self._prev,
+                self._step,
+                step - self._step,
+                key[2] / STEPS_PER_SECOND,
+                key[5],
+                key[6],
+                key[3],
+                key[4],
+            )
             self._step = step
         return self._cur
 

@@ -16,7 +16,11 @@ def test_json_lists_one_object_per_size_and_shading(capsys):
     assert code == 0
     rows = json.loads(capsys.readouterr().out)
     assert [(r["size"], r["shading"]) for r in rows] == [
-        ("64x40", "flat"), ("64x40", "phong"), ("48x32", "flat"), ("48x32", "phong")]
+        ("64x40", "flat"),
+        ("64x40", "phong"),
+        ("48x32", "flat"),
+        ("48x32", "phong"),
+    ]
     for r in rows:
         assert KEYS <= set(r)
         assert r["scene"] == bench.SCENE and r["triangles"] == 5000

@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pygame
 import pytest
+from sound import write_tone
 
 from demokit import clock as clk
 from demokit.clock import FixedClock, MusicClock, WallClock, open_clock
 from demokit.tempo import TempoMap
-from sound import write_tone
 
 
 class FakeTime:
@@ -220,12 +220,16 @@ pygame.mixer.quit()
 def loudness_after_play(song: Path, start: float, tmp_path: Path) -> int:
     raw = tmp_path / f"out-{start}.raw"
     env = dict(os.environ, SDL_AUDIODRIVER="disk", SDL_DISKAUDIOFILE=str(raw), PYGAME_HIDE_SUPPORT_PROMPT="1")
-    subprocess.run([sys.executable, "-c", PROBE, str(song), str(start)], env=env, check=True, capture_output=True, timeout=30)
+    subprocess.run(
+        [sys.executable, "-c", PROBE, str(song), str(start)], env=env, check=True, capture_output=True, timeout=30
+    )
     samples = np.fromfile(raw, dtype=np.int16)
     return int(np.abs(samples[: 44100 // 4]).max()) if samples.size else 0
 
 
-@pytest.mark.skipif(pygame.mixer.get_sdl_mixer_version() < (2, 6, 0), reason="SDL_mixer before 2.6 seeks tracker music by pattern")
+@pytest.mark.skipif(
+    pygame.mixer.get_sdl_mixer_version() < (2, 6, 0), reason="SDL_mixer before 2.6 seeks tracker music by pattern"
+)
 def test_tracker_music_seeks_in_seconds_on_this_sdl_mixer(tmp_path):
     """The fact the clock relies on: play(start=s) of a MOD starts s seconds in, not at pattern s.
 

@@ -122,7 +122,9 @@ def test_cli_bad_3ds_exits_1_and_leaves_no_output(tmp_path, pcmag_bytes):
     bad = tmp_path / "cut.3ds"
     bad.write_bytes(pcmag_bytes[:20000])
     out = tmp_path / "out.vue"
-    r = subprocess.run([sys.executable, "-m", "demokit", "convert", str(bad), "-o", str(out)], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "demokit", "convert", str(bad), "-o", str(out)], capture_output=True, text=True
+    )
     assert r.returncode == 1
     assert "cut.3ds: byte" in r.stderr and "Traceback" not in r.stderr
     assert list(tmp_path.iterdir()) == [bad]
@@ -133,7 +135,9 @@ def test_cli_writes_what_3d_studio_wrote_line_for_line(tmp_path, shared_data):
     except for a few last digits (3D Studio evaluated in 32-bit floats)."""
     out = tmp_path / "ludwig.vue"
     src = shared_data / "pcu_199809" / "LUDWIG.3DS"
-    r = subprocess.run([sys.executable, "-m", "demokit", "convert", str(src), "-o", str(out)], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "demokit", "convert", str(src), "-o", str(out)], capture_output=True, text=True
+    )
     assert r.returncode == 0, r.stderr
     mine = out.read_bytes().split(b"\r\n")
     real = (shared_data / "pcu_199809" / "LUDWIG.VUE").read_bytes().split(b"\r\n")
@@ -151,7 +155,9 @@ def test_3ds_to_asc_keeps_the_meshes(tmp_path, shared_data):
 
     out = tmp_path / "pcmag.asc"
     src = shared_data / "pcu_199809" / "PCMAG.3DS"
-    r = subprocess.run([sys.executable, "-m", "demokit", "convert", str(src), "-o", str(out)], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "demokit", "convert", str(src), "-o", str(out)], capture_output=True, text=True
+    )
     assert r.returncode == 0, r.stderr
     back = parse_asc(out.read_text(encoding="latin-1"))
     orig = load_3ds(src).scene

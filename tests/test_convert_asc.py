@@ -20,19 +20,43 @@ def box_mesh(name="box") -> Mesh:
     """A closed, slightly irregular solid about 2 units across (not flat: affine is determined)."""
     v = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float) * [1.0, 0.8, 0.6]
     v = np.vstack([v, [[0.1, 0.2, 1.2]]])
-    faces = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-                      [2, 3, 7], [2, 7, 6], [1, 5, 8], [5, 7, 8], [7, 3, 8], [3, 1, 8]], np.int32)
+    faces = np.array(
+        [
+            [0, 1, 3],
+            [0, 3, 2],
+            [4, 6, 7],
+            [4, 7, 5],
+            [0, 4, 5],
+            [0, 5, 1],
+            [2, 3, 7],
+            [2, 7, 6],
+            [1, 5, 8],
+            [5, 7, 8],
+            [7, 3, 8],
+            [3, 1, 8],
+        ],
+        np.int32,
+    )
     n = len(faces)
-    return Mesh(name, v, faces, uv=np.linspace(0, 1, 2 * len(v)).reshape(-1, 2), materials=["RED", "BLUE"],
-                face_material=np.arange(n, dtype=np.int32) % 2, smoothing=(np.arange(n) % 3).astype(np.uint32) * 5,
-                edge_visible=np.tile([True, False, True], (n, 1)))
+    return Mesh(
+        name,
+        v,
+        faces,
+        uv=np.linspace(0, 1, 2 * len(v)).reshape(-1, 2),
+        materials=["RED", "BLUE"],
+        face_material=np.arange(n, dtype=np.int32) % 2,
+        smoothing=(np.arange(n) % 3).astype(np.uint32) * 5,
+        edge_visible=np.tile([True, False, True], (n, 1)),
+    )
 
 
 def scene_with(meshes, camera_x=0.0) -> Scene:
     return Scene(
         meshes=meshes,
-        lights=[Light("Omni", np.array([10.0, -5, 20]), np.array([1.0, 0.9, 0.5])),
-                Light("Spot", np.array([0.0, -10, 10]), np.ones(3), np.zeros(3), 25.0, 40.0)],
+        lights=[
+            Light("Omni", np.array([10.0, -5, 20]), np.array([1.0, 0.9, 0.5])),
+            Light("Spot", np.array([0.0, -10, 10]), np.ones(3), np.zeros(3), 25.0, 40.0),
+        ],
         cameras=[Camera("Camera01", np.array([camera_x, -20, 5]), np.zeros(3), 3.0, 35.0)],
         ambient=np.array([0.1, 0.1, 0.1]),
     )
@@ -84,8 +108,16 @@ def write_sequence(folder, count, mesh=None, names="walk{}.asc"):
     paths = []
     for k in range(count):
         m = motion(k)
-        moved = Mesh(mesh.name, mesh.vertices @ m[:3] + m[3], mesh.faces, mesh.uv, mesh.materials,
-                     mesh.face_material, mesh.smoothing, mesh.edge_visible)
+        moved = Mesh(
+            mesh.name,
+            mesh.vertices @ m[:3] + m[3],
+            mesh.faces,
+            mesh.uv,
+            mesh.materials,
+            mesh.face_material,
+            mesh.smoothing,
+            mesh.edge_visible,
+        )
         p = folder / names.format(k)
         p.write_text(write_asc(scene_with([moved, box_mesh("still")], camera_x=k)), newline="")
         paths.append(p)
@@ -100,8 +132,10 @@ def test_sequence_plays_back_every_frames_vertices(tmp_path):
     assert len(vue.frames) == 12
     assert any('"box": affine' in n for n in notes) and any('"still": rigid' in n for n in notes)
     first = parse_asc(paths[0].read_text())
-    m0 = {t.name: np.vstack([np.hstack([t.rotation, [[0], [0], [0]]]), np.append(t.translation, 1)])
-          for t in vue.frames[0].transforms}
+    m0 = {
+        t.name: np.vstack([np.hstack([t.rotation, [[0], [0], [0]]]), np.append(t.translation, 1)])
+        for t in vue.frames[0].transforms
+    }
     for k, frame in enumerate(vue.frames):
         exported = parse_asc(paths[k].read_text())
         for t in frame.transforms:
@@ -140,8 +174,9 @@ def test_an_object_missing_from_a_frame_is_an_error(tmp_path):
     scene.meshes = [m for m in scene.meshes if m.name != "still"]
     paths[1].write_text(write_asc(scene), newline="")
     out = tmp_path / "m.vue"
-    r = subprocess.run([sys.executable, "-m", "demokit", "convert", *map(str, paths), "-o", str(out)],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "demokit", "convert", *map(str, paths), "-o", str(out)], capture_output=True, text=True
+    )
     assert r.returncode == 1 and "Traceback" not in r.stderr
     assert r.stderr.strip() == f'{paths[1]}: object "still" of {paths[0]} is missing from this frame'
     assert not out.exists() and not [p for p in tmp_path.iterdir() if p.name.startswith(".")]

@@ -36,8 +36,13 @@ EXAMPLE = textwrap.dedent("""\
 def test_example_evaluates_with_the_spline_module():
     vue = parse_keyfile(EXAMPLE, "fly.keys")
     assert vue.version == 201 and [f.number for f in vue.frames] == list(range(51))
-    ref = TcbTrack([Key(0, np.array([0, -300, 80.0])), Key(25, np.array([300, 0, 80.0]), ease_to=0.5),
-                    Key(50, np.array([0, 300, 80.0]), tension=0.3)])
+    ref = TcbTrack(
+        [
+            Key(0, np.array([0, -300, 80.0])),
+            Key(25, np.array([300, 0, 80.0]), ease_to=0.5),
+            Key(50, np.array([0, 300, 80.0]), tension=0.3),
+        ]
+    )
     for f in vue.frames:
         np.testing.assert_allclose(f.viewport.position, ref(f.number))
         np.testing.assert_allclose(f.viewport.target, [0, 0, 20])
@@ -55,15 +60,19 @@ def test_object_spins_about_its_pivot():
     np.testing.assert_allclose(pivot @ t.rotation + t.translation, pivot + [1, 0, 0], atol=1e-9)
 
 
-@pytest.mark.parametrize("typo, line, words", [
-    ("tension: 0.3", 7, "unknown field 'tensoin'"),
-    ("lens: 35", 9, "unknown field 'lnes'"),
-    ("angle: 720", 16, "'abc'"),
-    ("[0, 0, 20]", 8, "list of 3 numbers"),
-])
+@pytest.mark.parametrize(
+    "typo, line, words",
+    [
+        ("tension: 0.3", 7, "unknown field 'tensoin'"),
+        ("lens: 35", 9, "unknown field 'lnes'"),
+        ("angle: 720", 16, "'abc'"),
+        ("[0, 0, 20]", 8, "list of 3 numbers"),
+    ],
+)
 def test_a_typo_names_line_and_column(typo, line, words):
-    bad = {"tension: 0.3": "tensoin: 0.3", "lens: 35": "lnes: 35", "angle: 720": "angle: abc",
-           "[0, 0, 20]": "[0, 0]"}[typo]
+    bad = {"tension: 0.3": "tensoin: 0.3", "lens: 35": "lnes: 35", "angle: 720": "angle: abc", "[0, 0, 20]": "[0, 0]"}[
+        typo
+    ]
     with pytest.raises(InputError) as e:
         parse_keyfile(EXAMPLE.replace(typo, bad), "fly.keys")
     assert e.value.file == "fly.keys" and e.value.line == line and e.value.column is not None
@@ -75,8 +84,10 @@ def test_broken_yaml_and_bad_key_order_are_errors():
         parse_keyfile("camera: {position: [1, 2\n", "x.keys")
     assert e.value.line is not None and "YAML" in str(e.value)
     with pytest.raises(InputError, match="does not come after"):
-        parse_keyfile("camera:\n  target: [0,0,0]\n  position:\n    - {frame: 5, value: [0,0,0]}\n"
-                      "    - {frame: 5, value: [1,0,0]}\n")
+        parse_keyfile(
+            "camera:\n  target: [0,0,0]\n  position:\n    - {frame: 5, value: [0,0,0]}\n"
+            "    - {frame: 5, value: [1,0,0]}\n"
+        )
     with pytest.raises(InputError, match="needs fps"):
         parse_keyfile("camera:\n  target: [0,0,0]\n  position: [{time: 1, value: [0,0,0]}]\n")
 
@@ -85,8 +96,9 @@ def test_cli_typo_exits_1_without_output(tmp_path):
     src = tmp_path / "fly.keys"
     src.write_text(EXAMPLE.replace("ease_to", "ease_too"))
     out = tmp_path / "fly.vue"
-    r = subprocess.run([sys.executable, "-m", "demokit", "convert", str(src), "-o", str(out)],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "demokit", "convert", str(src), "-o", str(out)], capture_output=True, text=True
+    )
     assert r.returncode == 1 and r.stderr.startswith(f"{src}:6:")
     assert "ease_too" in r.stderr and "Traceback" not in r.stderr
     assert not out.exists()
@@ -96,8 +108,11 @@ def test_cli_fps_changes_time_keys(tmp_path):
     src = tmp_path / "fly.keys"
     src.write_text(EXAMPLE.replace("frames: [0, 50]\n", ""))
     out = tmp_path / "fly.vue"
-    r = subprocess.run([sys.executable, "-m", "demokit", "convert", str(src), "-o", str(out), "--fps", "20"],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "demokit", "convert", str(src), "-o", str(out), "--fps", "20"],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 0, r.stderr
     text = out.read_bytes().decode()
     assert "\r\nframe 20\r\n" in text and "camera 300 0 80 0 0 20 0 35\r\n\r\nframe 21" in text  # time 1 s

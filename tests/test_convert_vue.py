@@ -34,7 +34,15 @@ def assert_same_vue(a: Vue, b: Vue) -> None:
 
 def test_numbers_have_at_most_four_decimals_and_no_trailing_zeros():
     assert [number(x) for x in (1.0, -5.99771, 0.5, 120.0, 1e-6, -1e-6, -0.0, 72.02874)] == [
-        "1", "-5.9977", "0.5", "120", "0", "0", "0", "72.0287"]
+        "1",
+        "-5.9977",
+        "0.5",
+        "120",
+        "0",
+        "0",
+        "0",
+        "72.0287",
+    ]
 
 
 @pytest.mark.parametrize("name", ["PCMAG", "LUDWIG"])
@@ -48,21 +56,30 @@ def test_real_files_round_trip(shared_data, name):
 def every_kind() -> Vue:
     rot = np.array([[0.0, 1, 0], [-1, 0, 0], [0, 0, 2.5]])
     frames = []
-    for n, view in enumerate([
-        Viewport("camera", np.array([1.0, 2, 3]), np.array([0.0, 0, -0.5]), 12.5, 35.0),
-        Viewport("top", np.array([0.0, 0, 100]), width=250.0),
-        Viewport("user", np.array([5.0, 5, 5]), horiz=30.0, vert=-15.0, roll=2.0, width=80.0),
-        Viewport("back", np.array([-1.0, 0, 0]), width=1.0),
-    ]):
-        frames.append(VueFrame(
-            n * 10,
-            [Transform("box", rot, np.array([n, -1.25, 0])), Transform("box", np.eye(3), np.zeros(3)),
-             Transform("name with spaces", np.eye(3) * 0.5, np.array([1e3, 2e3, -3e3]))],
-            [Morph("blob", [("blob2", 0.25), ("blob 3", 0.75)], np.eye(3), np.array([0.0, 1, 2]))],
-            [Light("omni", np.array([1.0, 2, 3]), np.array([1.0, 0.5, 0])),
-             Light("spot", np.array([0.0, 0, 9]), np.array([0.2, 0.2, 0.2]), np.array([0.0, 0, 0]), 20.0, 40.0)],
-            view,
-        ))
+    for n, view in enumerate(
+        [
+            Viewport("camera", np.array([1.0, 2, 3]), np.array([0.0, 0, -0.5]), 12.5, 35.0),
+            Viewport("top", np.array([0.0, 0, 100]), width=250.0),
+            Viewport("user", np.array([5.0, 5, 5]), horiz=30.0, vert=-15.0, roll=2.0, width=80.0),
+            Viewport("back", np.array([-1.0, 0, 0]), width=1.0),
+        ]
+    ):
+        frames.append(
+            VueFrame(
+                n * 10,
+                [
+                    Transform("box", rot, np.array([n, -1.25, 0])),
+                    Transform("box", np.eye(3), np.zeros(3)),
+                    Transform("name with spaces", np.eye(3) * 0.5, np.array([1e3, 2e3, -3e3])),
+                ],
+                [Morph("blob", [("blob2", 0.25), ("blob 3", 0.75)], np.eye(3), np.array([0.0, 1, 2]))],
+                [
+                    Light("omni", np.array([1.0, 2, 3]), np.array([1.0, 0.5, 0])),
+                    Light("spot", np.array([0.0, 0, 9]), np.array([0.2, 0.2, 0.2]), np.array([0.0, 0, 0]), 20.0, 40.0),
+                ],
+                view,
+            )
+        )
     return Vue(frames, version=201)
 
 
@@ -76,7 +93,7 @@ def test_every_command_and_viewport_round_trips(version):
 
 def test_layout_is_3d_studios():
     text = write_vue(every_kind())
-    assert text.startswith("VERSION 201\r\n\r\nframe 0\r\ntransform \"box\" 0 1 0 -1 0 0 0 0 2.5 0 -1.25 0\r\n")
+    assert text.startswith('VERSION 201\r\n\r\nframe 0\r\ntransform "box" 0 1 0 -1 0 0 0 0 2.5 0 -1.25 0\r\n')
     assert "\n" not in text.replace("\r\n", "")
     blocks = text.split("\r\n\r\n")
     assert len(blocks) == 1 + 4 and blocks[-1].endswith("back -1 0 0 1\r\n")

@@ -6,10 +6,10 @@ import sys
 from importlib import resources
 from pathlib import Path
 
+import demokit_effects
 import numpy as np
 import pytest
 
-import demokit_effects
 from demokit.convert.keyfile import load_keyfile
 from demokit.formats import load_scene
 from demokit.framebuffer import Framebuffer

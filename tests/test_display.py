@@ -15,7 +15,10 @@ def expected_screen(pixels, palette, layout, size):
     w, h = size
     out = np.zeros((h, w, 3), np.uint8)
     big = np.repeat(np.repeat(palette[pixels], layout.sy, axis=0), layout.sx, axis=1)
-    ys, xs = slice(max(layout.y, 0), min(layout.y + layout.height, h)), slice(max(layout.x, 0), min(layout.x + layout.width, w))
+    ys, xs = (
+        slice(max(layout.y, 0), min(layout.y + layout.height, h)),
+        slice(max(layout.x, 0), min(layout.x + layout.width, w)),
+    )
     out[ys, xs] = big[ys.start - layout.y : ys.stop - layout.y, xs.start - layout.x : xs.stop - layout.x]
     return out
 
@@ -47,7 +50,13 @@ def test_fit_with_a_scale_uses_it_and_a_too_big_picture_is_shown_one_to_one():
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.integers(1, 400), st.integers(1, 300), st.sampled_from([0.5, 5 / 6, 1.0, 1.2, 2.0]), st.integers(1, 2000), st.integers(1, 1200))
+@given(
+    st.integers(1, 400),
+    st.integers(1, 300),
+    st.sampled_from([0.5, 5 / 6, 1.0, 1.2, 2.0]),
+    st.integers(1, 2000),
+    st.integers(1, 1200),
+)
 def test_fit_always_fits_when_one_to_one_fits(w, h, aspect, sw, sh):
     lay = fit(w, h, aspect, sw, sh)
     assert lay.sx >= 1 and lay.sy >= 1 and (lay.width, lay.height) == (w * lay.sx, h * lay.sy)
@@ -114,7 +123,14 @@ def test_poll_names_keys_with_their_modifiers():
     d = Display(32, 20, fullscreen=False, window_size=(64, 40))
     try:
         pygame.event.clear()
-        for key, mod in [(pygame.K_SPACE, 0), (pygame.K_LEFT, pygame.KMOD_LSHIFT), (pygame.K_RETURN, pygame.KMOD_LALT), (pygame.K_F11, 0), (pygame.K_COMMA, 0), (pygame.K_PERIOD, 0)]:
+        for key, mod in [
+            (pygame.K_SPACE, 0),
+            (pygame.K_LEFT, pygame.KMOD_LSHIFT),
+            (pygame.K_RETURN, pygame.KMOD_LALT),
+            (pygame.K_F11, 0),
+            (pygame.K_COMMA, 0),
+            (pygame.K_PERIOD, 0),
+        ]:
             pygame.event.post(pygame.event.Event(pygame.KEYDOWN, key=key, mod=mod))
         pygame.event.post(pygame.event.Event(pygame.QUIT))
         assert d.poll() == ["space", "shift+left", "alt+return", "f11", ",", ".", "quit"]

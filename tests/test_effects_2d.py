@@ -9,10 +9,6 @@ import hashlib
 
 import numpy as np
 import pytest
-
-from demokit.errors import InputError
-from demokit.framebuffer import Framebuffer
-from demokit.procedural import font
 from demokit_effects import _common
 from demokit_effects.image import Image
 from demokit_effects.rotozoom import Rotozoom
@@ -20,6 +16,10 @@ from demokit_effects.text import Text
 from demokit_effects.transition import MODES, Transition
 from demokit_effects.tunnel import Tunnel
 from demokit_effects.water import Water
+
+from demokit.errors import InputError
+from demokit.framebuffer import Framebuffer
+from demokit.procedural import font
 
 EFFECTS = [Tunnel, Rotozoom, Water, Text, Image, Transition]
 RANGE = (64, 127)
@@ -164,7 +164,10 @@ def test_text_alignment(align, anchor):
 
 def test_text_typewriter_types_and_scroll_moves():
     counts = [
-        (render(Text, {"text": "TYPED OUT", "mode": "typewriter", "cps": 4.0}, t=t, palette_range=(200, 201)).pixels == 200).sum()
+        (
+            render(Text, {"text": "TYPED OUT", "mode": "typewriter", "cps": 4.0}, t=t, palette_range=(200, 201)).pixels
+            == 200
+        ).sum()
         for t in (0.0, 0.5, 1.0, 2.0, 5.0)
     ]
     assert counts[0] == 0 and counts == sorted(counts) and counts[-1] > counts[2]
@@ -210,8 +213,9 @@ def test_image_from_a_file(tmp_path):
     rgb[:, :15] = (255, 0, 0)
     rgb[:, 15:] = (0, 0, 255)
     pygame.image.save(pygame.surfarray.make_surface(rgb.transpose(1, 0, 2)), str(tmp_path / "two.png"))
-    effect, fb = _common.render_once(Image, {"image": "two.png", "fit": "stretch"}, size=(60, 40),
-                                     palette_range=RANGE, base_dir=tmp_path)
+    effect, fb = _common.render_once(
+        Image, {"image": "two.png", "fit": "stretch"}, size=(60, 40), palette_range=RANGE, base_dir=tmp_path
+    )
     rgb_out = fb.palette[fb.pixels]
     # the loader scales smoothly, so leave the seam between the halves out
     assert np.all(rgb_out[:, :26] == (255, 0, 0)) and np.all(rgb_out[:, 34:] == (0, 0, 255))

@@ -5,18 +5,21 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from demokit.errors import InputError
-from demokit.framebuffer import Framebuffer
-from demokit.procedural import textures
 from demokit_effects import _common, _object
 from demokit_effects.envmap import EnvMap
 from demokit_effects.phong import Phong
 from demokit_effects.scene3d import Scene3D, parse_texture_list
 
+from demokit.errors import InputError
+from demokit.framebuffer import Framebuffer
+from demokit.procedural import textures
+
 DEMOS = Path(__file__).resolve().parents[1] / "demos"
-HALL = {"scene": "hall.asc", "animation": "hall.keys",
-        "textures": "MARBLE=hall_marble.png, FLOOR=hall_floor.png, GOLD=hall_gold.png, BEAM=hall_beam.png"}
+HALL = {
+    "scene": "hall.asc",
+    "animation": "hall.keys",
+    "textures": "MARBLE=hall_marble.png, FLOOR=hall_floor.png, GOLD=hall_gold.png, BEAM=hall_beam.png",
+}
 RANGE = (16, 143)
 STILL = {"spin": (0.0, 0.0, 0.0), "rotation": (0.0, 0.0, 0.0)}
 
@@ -49,6 +52,7 @@ CASES = {
 @pytest.mark.parametrize("case", list(CASES), ids=lambda c: "-".join(c))
 def test_golden_frame_and_palette_range(case):
     cls, params = CASES[case]
+
     def draw():
         fb = Framebuffer(160, 100)
         fb.clear(3)
@@ -187,8 +191,12 @@ def test_scene3d_camera_by_name_and_override():
     asc_cam = render(Scene3D, {**HALL, "animation": None, "camera": "Camera01"}, base_dir=DEMOS, size=(96, 60))[1]
     no_anim = render(Scene3D, {**HALL, "animation": None}, base_dir=DEMOS, size=(96, 60))[1]
     assert digest(asc_cam) == digest(no_anim), "without animation the ASC camera is used"
-    eye = render(Scene3D, {**HALL, "eye": (0.0, -400.0, 300.0), "look_at": (0.0, 0.0, 0.0), "fov": 40.0},
-                 base_dir=DEMOS, size=(96, 60))[1]
+    eye = render(
+        Scene3D,
+        {**HALL, "eye": (0.0, -400.0, 300.0), "look_at": (0.0, 0.0, 0.0), "fov": 40.0},
+        base_dir=DEMOS,
+        size=(96, 60),
+    )[1]
     assert digest(eye) != digest(asc_cam)
     with pytest.raises(InputError, match="Camera01"):
         render(Scene3D, {**HALL, "camera": "Nope"}, base_dir=DEMOS)
@@ -211,8 +219,11 @@ def test_scene3d_needs_a_scene_and_parses_texture_lists():
 
 def test_scene3d_plays_the_articles_scenes(shared_data):
     d = shared_data / "pcu_199809"
-    params = {"scene": str(d / "derived" / "PCMAG.ASC"), "animation": str(d / "PCMAG.VUE"),
-              "textures": ", ".join(str(d / f) for f in ("SAND.BMP", "SKY.BMP", "METAL7.BMP", "BENEDETI.BMP"))}
+    params = {
+        "scene": str(d / "derived" / "PCMAG.ASC"),
+        "animation": str(d / "PCMAG.VUE"),
+        "textures": ", ".join(str(d / f) for f in ("SAND.BMP", "SKY.BMP", "METAL7.BMP", "BENEDETI.BMP")),
+    }
     effect, fb = render(Scene3D, params, t=5.0, size=(160, 100), palette_range=(1, 239))
     assert effect.renderer.frame_range == (0, 500)
     assert len(np.unique(fb.pixels)) > 40, "textured and shaded"

@@ -3,9 +3,8 @@
 import re
 from pathlib import Path
 
-import numpy as np
-
 import demokit_effects
+import numpy as np
 from demokit_effects import _common
 
 DOC = (Path(__file__).resolve().parents[1] / "docs" / "effects.md").read_text(encoding="utf-8")

@@ -17,7 +17,13 @@ def project(cam: Camera, p, w=640, h=480, pixel_aspect=1.0):
 
 @pytest.mark.parametrize(
     "pos,target,roll",
-    [((10, -5, 3), (0, 0, 0), 0), ((1, 2, 3), (-4, 7, -2), 33), ((0, 0, 10), (0, 0, 0), 0), ((0, 0, -10), (0, 0, 0), 80), ((3, 3, 3), (3, 3, 9), -15)],
+    [
+        ((10, -5, 3), (0, 0, 0), 0),
+        ((1, 2, 3), (-4, 7, -2), 33),
+        ((0, 0, 10), (0, 0, 0), 0),
+        ((0, 0, -10), (0, 0, 0), 80),
+        ((3, 3, 3), (3, 3, 9), -15),
+    ],
 )
 def test_basis_is_orthonormal(pos, target, roll):
     b = Camera(pos, target, roll).basis()

@@ -11,7 +11,9 @@ UP = np.array([[0.0, 0.0, 1.0]])
 
 
 def test_omni_light_is_lambert_plus_ambient():
-    lights = LightSet.from_lights([Light("l", np.array([0.0, 0, 10]), np.array([0.5, 0.5, 0.5]))], ambient=[0.1, 0.1, 0.1])
+    lights = LightSet.from_lights(
+        [Light("l", np.array([0.0, 0, 10]), np.array([0.5, 0.5, 0.5]))], ambient=[0.1, 0.1, 0.1]
+    )
     pts = np.array([[0.0, 0, 0], [10.0, 0, 0], [0.0, 0, 20]])
     normals = np.repeat(UP, 3, axis=0)
     got = intensities(Surface.of(pts, normals), lights)
@@ -21,7 +23,9 @@ def test_omni_light_is_lambert_plus_ambient():
 
 
 def test_intensity_is_clipped_to_one():
-    lights = LightSet.from_lights([Light("a", np.array([0.0, 0, 5])), Light("b", np.array([0.0, 0, 9]))], ambient=[0.5] * 3)
+    lights = LightSet.from_lights(
+        [Light("a", np.array([0.0, 0, 5])), Light("b", np.array([0.0, 0, 9]))], ambient=[0.5] * 3
+    )
     assert intensities(Surface.of(np.zeros((1, 3)), UP), lights)[0] == 1.0
 
 
@@ -44,9 +48,14 @@ def test_cone_factor_is_monotonic_and_bounded():
 
 
 def test_lights_moved_into_object_space_give_the_same_light():
-    lights = LightSet.from_lights([Light("s", np.array([3.0, -4, 8]), np.ones(3), target=np.array([0.0, 0, 0]), hotspot=30, falloff=60)], ambient=[0.1] * 3)
+    lights = LightSet.from_lights(
+        [Light("s", np.array([3.0, -4, 8]), np.ones(3), target=np.array([0.0, 0, 0]), hotspot=30, falloff=60)],
+        ambient=[0.1] * 3,
+    )
     a = np.radians(40)
-    pose = Pose(2.0 * np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]]), np.array([1.0, 2, 0]))
+    pose = Pose(
+        2.0 * np.array([[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]]), np.array([1.0, 2, 0])
+    )
     pts = np.random.default_rng(3).normal(size=(20, 3))
     n = np.random.default_rng(4).normal(size=(20, 3))
     n /= np.linalg.norm(n, axis=1)[:, None]

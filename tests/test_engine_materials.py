@@ -79,7 +79,9 @@ def test_bad_palette_range_is_refused():
 def test_images_match_materials_by_name():
     mats = ["SAND TEXTURE", "MARBLE- BENEDITI", "BRUSHED METAL", "SKY TEXTURE"]
     named, default = match_textures(
-        mats, {"sky texture": Path("clouds.png")}, [Path("SAND.BMP"), Path("BENEDETI.BMP"), Path("METAL7.BMP"), Path("other.bmp")]
+        mats,
+        {"sky texture": Path("clouds.png")},
+        [Path("SAND.BMP"), Path("BENEDETI.BMP"), Path("METAL7.BMP"), Path("other.bmp")],
     )
     assert named == {
         "SKY TEXTURE": Path("clouds.png"),

@@ -7,9 +7,9 @@ import pytest
 
 from demokit.engine import materials as mat
 from demokit.engine.camera import Camera
+from demokit.engine.lighting import LightSet
 from demokit.engine.pipeline import PreparedMesh, View, draw_object
 from demokit.engine.renderer import Renderer, render_mesh
-from demokit.engine.lighting import LightSet
 from demokit.engine.transform import Pose
 from demokit.formats.model import Light, Mesh, Scene
 from demokit.framebuffer import Framebuffer
@@ -40,7 +40,14 @@ def sphere(n=16, radius=1.0, centre=(0, 0, 0)):
 
 def quad(name, corners, material="M"):
     v = np.array(corners, float)
-    return Mesh(name, v, np.array([[0, 1, 2], [0, 2, 3]], np.int32), np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]]), [material], np.zeros(2, np.int32))
+    return Mesh(
+        name,
+        v,
+        np.array([[0, 1, 2], [0, 2, 3]], np.int32),
+        np.array([[0, 0], [1, 0], [1, 1], [0, 1.0]]),
+        [material],
+        np.zeros(2, np.int32),
+    )
 
 
 def drawn_mask(fb, background):
@@ -138,7 +145,9 @@ def test_every_shading_mode_draws_a_lit_sphere_inside_its_palette_range(shading,
     pal = rng.integers(0, 256, (256, 3)).astype(np.uint8)
     tex = (rng.integers(0, 256, (256, 256)).astype(np.uint8), pal) if textured else None
     scene = Scene(meshes=[sphere()], lights=[Light("l", np.array([-5.0, -10, 8]))], ambient=np.full(3, 0.1))
-    fb, r, n = render(scene, Camera((0, -6, 0), (0, 0, 0), fov=40), shading, default_texture=tex, palette_range=(100, 199))
+    fb, r, n = render(
+        scene, Camera((0, -6, 0), (0, 0, 0), fov=40), shading, default_texture=tex, palette_range=(100, 199)
+    )
     mask = drawn_mask(fb, r.materials.background)
     assert n > 0 and mask.sum() > 0.15 * mask.size
     assert fb.pixels.min() >= 100 and fb.pixels.max() <= 199
@@ -167,7 +176,10 @@ def test_render_mesh_for_effects_with_a_pose():
     fb.clear(m.background)
     cam = Camera((0, -6, 0), (0, 0, 0), fov=40)
     a = math.radians(30)
-    pose = Pose(np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]]) * 0.5, np.array([0.5, 0, 0]))
+    pose = Pose(
+        np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]]) * 0.5,
+        np.array([0.5, 0, 0]),
+    )
     n = render_mesh(fb, PreparedMesh.from_mesh(sphere()), pose, cam, m, "phong")
     ys, xs = np.nonzero(fb.pixels != m.background)
     assert n > 0 and xs.mean() > 40  # moved right by the pose
@@ -177,8 +189,12 @@ def test_real_bust_frames_are_upright(shared_data):
     from demokit.formats import load_scene, load_texture, load_vue
 
     d = shared_data / "pcu_199809"
-    r = Renderer(load_scene(d / "derived" / "LUDWIG.ASC"), load_vue(d / "LUDWIG.VUE"),
-                 default_texture=load_texture(d / "TEXTURE.BMP"), shading="texture_gouraud")
+    r = Renderer(
+        load_scene(d / "derived" / "LUDWIG.ASC"),
+        load_vue(d / "LUDWIG.VUE"),
+        default_texture=load_texture(d / "TEXTURE.BMP"),
+        shading="texture_gouraud",
+    )
     fb = Framebuffer(160, 120)
     r.install_palette(fb)
     for frame in (0, 400):

@@ -98,7 +98,13 @@ def test_meshes_absent_from_the_vue_stay_put_and_unknown_names_are_ignored():
 def test_vue_lights_override_asc_lights_by_name_and_interpolate():
     sc = scene_with("o")
     sc.lights = [Light("L", np.zeros(3), np.ones(3)), Light("keep", np.ones(3))]
-    f0 = frame(0, lights=[Light("L", np.array([0.0, 0, 10]), np.full(3, 0.5)), Light("new", np.array([1.0, 1, 1]), np.ones(3), np.zeros(3), 10, 20)])
+    f0 = frame(
+        0,
+        lights=[
+            Light("L", np.array([0.0, 0, 10]), np.full(3, 0.5)),
+            Light("new", np.array([1.0, 1, 1]), np.ones(3), np.zeros(3), 10, 20),
+        ],
+    )
     f1 = frame(2, lights=[Light("L", np.array([0.0, 0, 20]), np.full(3, 0.5))])
     st = Playback(sc, Vue([f0, f1])).state(1)
     by = {l.name: l for l in st.lights}

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from demokit.engine.transform import Pose, interpolate, polar, quat_from_matrix
-from demokit.spline import quat_to_matrix
 from demokit.formats.model import Transform
+from demokit.spline import quat_to_matrix
 
 
 def rot_z(deg):
@@ -74,4 +74,6 @@ def test_interpolate_slerps_rotation_and_lerps_scale_and_translation():
     assert np.allclose(mid.translation, [5, 0, 0])
     assert interpolate(p0, p1, 0.0) is p0 and interpolate(p0, p1, 1.0) is p1
     # a rotation stays a rotation in between (a plain matrix lerp would shrink it)
-    assert np.linalg.det(interpolate(Pose(rot_z(0), np.zeros(3)), Pose(rot_z(170), np.zeros(3)), 0.5).matrix) == pytest.approx(1)
+    assert np.linalg.det(
+        interpolate(Pose(rot_z(0), np.zeros(3)), Pose(rot_z(170), np.zeros(3)), 0.5).matrix
+    ) == pytest.approx(1)

@@ -7,14 +7,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from sound import write_tone
 
 from demokit import export, pngio
 from demokit.cli import main
 from demokit.errors import InputError, UsageError
-from demokit.runner import Runner
 from demokit.framebuffer import Framebuffer
+from demokit.runner import Runner
 from demokit.script import load_demo
-from sound import write_tone
 
 SCRIPT = """\
 screen: {size: 32x20}
@@ -108,7 +108,11 @@ def probe(path: Path) -> str:
 
 
 def decode(path: Path, width: int, height: int) -> np.ndarray:
-    raw = subprocess.run([export.ffmpeg_exe(), "-v", "error", "-i", str(path), "-f", "rawvideo", "-pix_fmt", "rgb24", "-"], capture_output=True, check=True).stdout
+    raw = subprocess.run(
+        [export.ffmpeg_exe(), "-v", "error", "-i", str(path), "-f", "rawvideo", "-pix_fmt", "rgb24", "-"],
+        capture_output=True,
+        check=True,
+    ).stdout
     return np.frombuffer(raw, np.uint8).reshape(-1, height, width, 3)
 
 
@@ -196,6 +200,10 @@ def test_the_music_starts_at_the_render_start(tmp_path):
     for start in (0.0, 1.0):
         out = tmp_path / f"from{start}.mkv"
         export.render(load_demo(script), out, fps=10, start=start, end=start + 0.5, progress=None)
-        pcm = subprocess.run([export.ffmpeg_exe(), "-v", "error", "-i", str(out), "-f", "s16le", "-ac", "1", "-"], capture_output=True, check=True).stdout
+        pcm = subprocess.run(
+            [export.ffmpeg_exe(), "-v", "error", "-i", str(out), "-f", "s16le", "-ac", "1", "-"],
+            capture_output=True,
+            check=True,
+        ).stdout
         loud.append(int(np.abs(np.frombuffer(pcm, "<i2")[:4000]).max()))
     assert loud[0] == 0 and loud[1] > 4000

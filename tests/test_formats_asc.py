@@ -14,14 +14,19 @@ from demokit.errors import InputError
 from demokit.formats import load
 from demokit.formats.asc import parse_asc
 
-ASC_FILES = ["secondreality/UUSALKU.ASC", "secondreality/TESTI.ASC", "pcu_199809/derived/LUDWIG.ASC",
-             "pcu_199809/derived/PCMAG.ASC", "spot/derived/spot_3ds.asc"]
+ASC_FILES = [
+    "secondreality/UUSALKU.ASC",
+    "secondreality/TESTI.ASC",
+    "pcu_199809/derived/LUDWIG.ASC",
+    "pcu_199809/derived/PCMAG.ASC",
+    "spot/derived/spot_3ds.asc",
+]
 
 
 def _raw_counts(text: str) -> list[tuple[str, int, int]]:
     """(name, vertex lines, face lines) per mesh, counted straight from the file with regexes."""
     out = []
-    for block in re.split(r'^Named object: ', text, flags=re.M)[1:]:
+    for block in re.split(r"^Named object: ", text, flags=re.M)[1:]:
         if "Tri-mesh" in block:
             name = re.match(r'"(.*)"', block).group(1)
             vertices = len(re.findall(r"^Vertex \d+:", block, re.M))
@@ -48,10 +53,18 @@ def test_provenance_counts(shared_data: Path) -> None:
     assert [(m.name, len(m.vertices), len(m.faces)) for m in ludwig.meshes] == [("tie", 2843, 4994)]
     assert ludwig.meshes[0].uv.shape == (2843, 2) and ludwig.meshes[0].materials == ["ASPHALT"]
     pcmag = load(shared_data / "pcu_199809/derived/PCMAG.ASC")
-    assert [(m.name, len(m.vertices)) for m in pcmag.meshes] == [("Boden", 121), ("Tempel", 178), ("Ding", 153),
-                                                                   ("Kuppel", 65)]
-    assert [m.materials for m in pcmag.meshes] == [["SAND TEXTURE"], ["MARBLE- BENEDITI"], ["BRUSHED METAL"],
-                                                   ["SKY TEXTURE"]]
+    assert [(m.name, len(m.vertices)) for m in pcmag.meshes] == [
+        ("Boden", 121),
+        ("Tempel", 178),
+        ("Ding", 153),
+        ("Kuppel", 65),
+    ]
+    assert [m.materials for m in pcmag.meshes] == [
+        ["SAND TEXTURE"],
+        ["MARBLE- BENEDITI"],
+        ["BRUSHED METAL"],
+        ["SKY TEXTURE"],
+    ]
     spot = load(shared_data / "spot/derived/spot_3ds.asc")
     assert (len(spot.meshes[0].vertices), len(spot.meshes[0].faces)) == (3225, 5856)
 
@@ -85,46 +98,46 @@ def test_testi_minus_zero_and_faceted_group(shared_data: Path) -> None:
 
 
 QUIRKS = (
-    'Ambient light color: Red=0.1 Green=0.2 Blue=0.3\r\n'
-    'Solid background color: Red=0 Green=0.5 Blue=1\r\n'
+    "Ambient light color: Red=0.1 Green=0.2 Blue=0.3\r\n"
+    "Solid background color: Red=0 Green=0.5 Blue=1\r\n"
     'Background image: "SKY.GIF"\r\n'
-    'Fog settings: Near 0 Level 0.5 Far 1000 Level: 1\r\n'
-    'Dcue settings: Near 0 Level 0 Far 1000 Level: 1\r\n'
-    '\r\n'
+    "Fog settings: Near 0 Level 0.5 Far 1000 Level: 1\r\n"
+    "Dcue settings: Near 0 Level 0 Far 1000 Level: 1\r\n"
+    "\r\n"
     'Named object: "spot 1"\r\n'
-    'Direct light\r\n'
-    'Position:  X:1 Y:2 Z:3\r\n'
-    'Spotlight to:  X:0\tY:0\tZ:-0\r\n'
-    'Hotspot size: 20 degrees\r\n'
-    'Falloff size: 35.5 degrees\r\n'
-    'Light color: Red=1 Green=0.5 Blue=0\r\n'
-    '\r\n'
+    "Direct light\r\n"
+    "Position:  X:1 Y:2 Z:3\r\n"
+    "Spotlight to:  X:0\tY:0\tZ:-0\r\n"
+    "Hotspot size: 20 degrees\r\n"
+    "Falloff size: 35.5 degrees\r\n"
+    "Light color: Red=1 Green=0.5 Blue=0\r\n"
+    "\r\n"
     'Named object: "cam"\r\n'
-    'Camera (35mm)\r\n'
-    'Position: X:0 Y:-10 Z:0\r\n'
-    'Target: X:0 Y:0 Z:0\r\n'
-    'Bank angle: 15.5 degrees\r\n'
-    '\r\n'
+    "Camera (35mm)\r\n"
+    "Position: X:0 Y:-10 Z:0\r\n"
+    "Target: X:0 Y:0 Z:0\r\n"
+    "Bank angle: 15.5 degrees\r\n"
+    "\r\n"
     'Named object: "quad"\r\n'
-    'TRI-MESH, Vertices: 4     Faces: 2\r\n'
-    'Mapped\r\n'
-    'Vertex List:\r\n'
-    'Vertex 0:  X:-0     Y:1.5e2     Z:-2.5E-1     U:0     V:1\r\n'
-    'Vertex 1:  X: 1 Y: 0 Z: 0 U: 1 V: 1.25\r\n'
-    '\r\n'
-    '                                     Page 1\r\n'
-    '\r\n'
-    'vertex 2:\tx:1\ty:1\tz:0\tu:1\tv:0\r\n'
-    'Vertex 3:  X:0     Y:1     Z:0     U:-0.5     V:0\r\n'
-    'Face list:\r\n'
-    'Face 0:    A:0 B:1 C:2 AB:1 BC:0 CA:1\r\n'
+    "TRI-MESH, Vertices: 4     Faces: 2\r\n"
+    "Mapped\r\n"
+    "Vertex List:\r\n"
+    "Vertex 0:  X:-0     Y:1.5e2     Z:-2.5E-1     U:0     V:1\r\n"
+    "Vertex 1:  X: 1 Y: 0 Z: 0 U: 1 V: 1.25\r\n"
+    "\r\n"
+    "                                     Page 1\r\n"
+    "\r\n"
+    "vertex 2:\tx:1\ty:1\tz:0\tu:1\tv:0\r\n"
+    "Vertex 3:  X:0     Y:1     Z:0     U:-0.5     V:0\r\n"
+    "Face list:\r\n"
+    "Face 0:    A:0 B:1 C:2 AB:1 BC:0 CA:1\r\n"
     'Material:"STONE"\r\n'
-    '\r\n'
-    '                                     Page 2\r\n'
-    'Smoothing:  1, 10\r\n'
-    'face 1:    a:0 b:2 c:3 ab:0 bc:1 ca:0\r\n'
+    "\r\n"
+    "                                     Page 2\r\n"
+    "Smoothing:  1, 10\r\n"
+    "face 1:    a:0 b:2 c:3 ab:0 bc:1 ca:0\r\n"
     'Material: "WOOD"\r\n'
-    'Smoothing: 32 \r\n'
+    "Smoothing: 32 \r\n"
 )
 
 
@@ -148,8 +161,11 @@ def test_every_quirk() -> None:
 
 
 def test_lf_endings_and_no_edge_flags() -> None:
-    text = 'Named object: "t"\nTri-mesh, Vertices: 3 Faces: 1\nVertex list:\n' + "".join(
-        f"Vertex {i}: X:{i} Y:0 Z:0\n" for i in range(3)) + "Face list:\nFace 0: A:0 B:1 C:2\n"
+    text = (
+        'Named object: "t"\nTri-mesh, Vertices: 3 Faces: 1\nVertex list:\n'
+        + "".join(f"Vertex {i}: X:{i} Y:0 Z:0\n" for i in range(3))
+        + "Face list:\nFace 0: A:0 B:1 C:2\n"
+    )
     mesh = parse_asc(text).meshes[0]
     assert mesh.uv is None and mesh.edge_visible.tolist() == [[True] * 3]
     assert mesh.face_material.tolist() == [-1] and mesh.smoothing.tolist() == [0]
@@ -159,8 +175,11 @@ def _write_asc(meshes: list[tuple[np.ndarray, np.ndarray, list[int]]], footer_ev
     """A minimal ASC writer with page footers every ``footer_every`` lines (a test oracle)."""
     lines = ["Ambient light color: Red=0.3 Green=0.3 Blue=0.3", ""]
     for k, (vertices, faces, groups) in enumerate(meshes):
-        lines += [f'Named object: "m {k}"', f"Tri-mesh, Vertices: {len(vertices)}     Faces: {len(faces)}",
-                  "Vertex list:"]
+        lines += [
+            f'Named object: "m {k}"',
+            f"Tri-mesh, Vertices: {len(vertices)}     Faces: {len(faces)}",
+            "Vertex list:",
+        ]
         lines += [f"Vertex {i}:  X:{x!r}     Y:{y!r}     Z:{z!r}" for i, (x, y, z) in enumerate(vertices.tolist())]
         lines.append("Face list:")
         for i, ((a, b, c), g) in enumerate(zip(faces.tolist(), groups)):
@@ -182,11 +201,14 @@ def _meshes(draw):
     out = []
     for _ in range(draw(st.integers(1, 3))):
         nv = draw(st.integers(1, 12))
-        vertices = np.array(draw(st.lists(st.tuples(*[st.floats(-1e6, 1e6, allow_nan=False, width=32)] * 3),
-                                          min_size=nv, max_size=nv)), np.float64)
+        vertices = np.array(
+            draw(st.lists(st.tuples(*[st.floats(-1e6, 1e6, allow_nan=False, width=32)] * 3), min_size=nv, max_size=nv)),
+            np.float64,
+        )
         nf = draw(st.integers(0, 10))
-        faces = np.array(draw(st.lists(st.tuples(*[st.integers(0, nv - 1)] * 3), min_size=nf, max_size=nf)),
-                         np.int64).reshape(-1, 3)
+        faces = np.array(
+            draw(st.lists(st.tuples(*[st.integers(0, nv - 1)] * 3), min_size=nf, max_size=nf)), np.int64
+        ).reshape(-1, 3)
         groups = draw(st.lists(st.integers(0, 2**32 - 1), min_size=nf, max_size=nf))
         out.append((vertices, faces, groups))
     return out
@@ -272,22 +294,29 @@ def test_counts_that_do_not_match(good: str) -> None:
     assert e.line == good.splitlines().index("face 1:    a:0 b:2 c:3 ab:0 bc:1 ca:0") + 1
 
 
-@pytest.mark.parametrize("old, new, words", [
-    ("Vertex 1:", "Vertex 7:", "out of order"),
-    ("Face list:\r\n", 'Face list:\r\nMaterial:"X"\r\n', "before the first face"),
-    ("Smoothing: 32", "Smoothing: 33", "group 33"),
-    ("Material: \"WOOD\"", "Material: \"WOOD\"\r\nMaterial: \"X\"", "repeated"),
-    ("Falloff size: 35.5 degrees\r\n", "", "Falloff"),
-    ("Target: X:0 Y:0 Z:0\r\n", "", "no Target"),
-    ("Camera (35mm)", "Camera (35)", "Camera (LENSmm)"),
-    ("Camera (35mm)", "Camera (-35mm)", "positive"),
-    ('Named object: "quad"\r\n', "", "without a Named object"),
-    ("Mapped\r\n", "Mapped\r\nMapped\r\n", "out of place"),
-    ("U:-0.5     V:0", "", "no U: V:"),
-    ("Vertex 3:", "Face 3:", "inside the vertex list"),
-    ("Bank angle: 15.5 degrees", "Bank angle: 15.5 degrees\r\nVertex 0: X:1 Y:2 Z:3", "outside a vertex or face list"),
-    ("Hotspot size: 20 degrees", "Hotspot size: 20 degrees sideways", "unexpected 'sideways'"),
-])
+@pytest.mark.parametrize(
+    "old, new, words",
+    [
+        ("Vertex 1:", "Vertex 7:", "out of order"),
+        ("Face list:\r\n", 'Face list:\r\nMaterial:"X"\r\n', "before the first face"),
+        ("Smoothing: 32", "Smoothing: 33", "group 33"),
+        ('Material: "WOOD"', 'Material: "WOOD"\r\nMaterial: "X"', "repeated"),
+        ("Falloff size: 35.5 degrees\r\n", "", "Falloff"),
+        ("Target: X:0 Y:0 Z:0\r\n", "", "no Target"),
+        ("Camera (35mm)", "Camera (35)", "Camera (LENSmm)"),
+        ("Camera (35mm)", "Camera (-35mm)", "positive"),
+        ('Named object: "quad"\r\n', "", "without a Named object"),
+        ("Mapped\r\n", "Mapped\r\nMapped\r\n", "out of place"),
+        ("U:-0.5     V:0", "", "no U: V:"),
+        ("Vertex 3:", "Face 3:", "inside the vertex list"),
+        (
+            "Bank angle: 15.5 degrees",
+            "Bank angle: 15.5 degrees\r\nVertex 0: X:1 Y:2 Z:3",
+            "outside a vertex or face list",
+        ),
+        ("Hotspot size: 20 degrees", "Hotspot size: 20 degrees sideways", "unexpected 'sideways'"),
+    ],
+)
 def test_each_malformation_is_named(good: str, old: str, new: str, words: str) -> None:
     assert old in good
     e = _error(good.replace(old, new, 1))
@@ -303,5 +332,6 @@ def test_load_attributes_errors_to_the_file(tmp_path: Path, good: str) -> None:
     path.write_bytes(good.replace("a:0 b:2 c:3", "a:0 b:2 c:99").encode("latin-1"))
     with pytest.raises(InputError) as info:
         load(path)
-    assert re.fullmatch(rf"{re.escape(str(path))}:\d+:\d+: face 1 of object \"quad\": C:99 is out of range.*",
-                        str(info.value))
+    assert re.fullmatch(
+        rf"{re.escape(str(path))}:\d+:\d+: face 1 of object \"quad\": C:99 is out of range.*", str(info.value)
+    )

@@ -17,8 +17,15 @@ from demokit.formats.quantise import quantise
 TEXTURES = ["BENEDETI.BMP", "METAL7.BMP", "SAND.BMP", "SKY.BMP", "TEXTURE.BMP"]
 
 
-def make_bmp(pixels: np.ndarray, palette: np.ndarray, top_down: bool = False, bpp: int = 8,
-             compression: int = 0, colours: int = 0, core: bool = False) -> bytes:
+def make_bmp(
+    pixels: np.ndarray,
+    palette: np.ndarray,
+    top_down: bool = False,
+    bpp: int = 8,
+    compression: int = 0,
+    colours: int = 0,
+    core: bool = False,
+) -> bytes:
     """An independent BMP writer: rows padded to 4 bytes, stored bottom-up unless ``top_down``."""
     h, w = pixels.shape
     stride = (w + 3) // 4 * 4
@@ -29,8 +36,9 @@ def make_bmp(pixels: np.ndarray, palette: np.ndarray, top_down: bool = False, bp
         info = struct.pack("<IHHHH", 12, w, h, 1, bpp)
         pal = b"".join(bytes((b, g, r)) for r, g, b in palette[:n].tolist())
     else:
-        info = struct.pack("<IiiHHIIiiII", 40, w, -h if top_down else h, 1, bpp, compression, len(body), 0, 0,
-                           colours, 0)
+        info = struct.pack(
+            "<IiiHHIIiiII", 40, w, -h if top_down else h, 1, bpp, compression, len(body), 0, 0, colours, 0
+        )
         pal = b"".join(bytes((b, g, r, 0)) for r, g, b in palette[:n].tolist())
     offset = 14 + len(info) + len(pal)
     return b"BM" + struct.pack("<IHHI", offset + len(body), 0, 0, offset) + info + pal + body

@@ -48,16 +48,19 @@ def test_small_mesh_and_scene_wrapper(tmp_path: Path) -> None:
     assert [m.name for m in scene.meshes] == ["quad"] and scene.source == path
 
 
-@pytest.mark.parametrize("text, line, words", [
-    (GOOD[:GOOD.index("1 1\r\n")], 7, "truncated"),
-    (GOOD.replace("0 2 3 7", "0 2 4 7"), 11, "out of range"),
-    (GOOD.replace("1 1 0", "1 l 0"), 4, "got 'l'"),
-    (GOOD.replace("1 1 0", "1 1"), 4, "expected 3 numbers"),
-    (GOOD.replace("0 1 2 3", "0 1 2.5 3"), 10, "whole number"),
-    (GOOD + "5 5 5 5\r\n", 12, "unexpected line"),
-    ("four two\r\n", 1, "whole number"),
-    ("", 1, "empty"),
-])
+@pytest.mark.parametrize(
+    "text, line, words",
+    [
+        (GOOD[: GOOD.index("1 1\r\n")], 7, "truncated"),
+        (GOOD.replace("0 2 3 7", "0 2 4 7"), 11, "out of range"),
+        (GOOD.replace("1 1 0", "1 l 0"), 4, "got 'l'"),
+        (GOOD.replace("1 1 0", "1 1"), 4, "expected 3 numbers"),
+        (GOOD.replace("0 1 2 3", "0 1 2.5 3"), 10, "whole number"),
+        (GOOD + "5 5 5 5\r\n", 12, "unexpected line"),
+        ("four two\r\n", 1, "whole number"),
+        ("", 1, "empty"),
+    ],
+)
 def test_broken_input(text: str, line: int, words: str) -> None:
     with pytest.raises(InputError) as info:
         parse_3d(text)

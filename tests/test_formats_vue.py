@@ -13,8 +13,9 @@ from demokit.formats import load, load_vue
 from demokit.formats.vue import parse_vue
 
 
-@pytest.mark.parametrize("name, frames, objects", [("LUDWIG.VUE", 401, ["tie"]),
-                                                   ("PCMAG.VUE", 501, ["Boden", "Tempel", "Ding", "Kuppel"])])
+@pytest.mark.parametrize(
+    "name, frames, objects", [("LUDWIG.VUE", 401, ["tie"]), ("PCMAG.VUE", 501, ["Boden", "Tempel", "Ding", "Kuppel"])]
+)
 def test_real_files(shared_data: Path, name: str, frames: int, objects: list[str]) -> None:
     path = shared_data / "pcu_199809" / name
     text = path.read_bytes().decode("latin-1")
@@ -31,8 +32,9 @@ def test_real_files(shared_data: Path, name: str, frames: int, objects: list[str
 def test_pcmag_frame_250_as_in_formats_md(shared_data: Path) -> None:
     frame = load_vue(shared_data / "pcu_199809/PCMAG.VUE").frames[250]
     ding = frame.transforms[2]
-    np.testing.assert_array_equal(ding.numbers, [0.78, -0.0596, 0.623, 0.5469, -0.419, -0.7248, 0.3042, 0.906,
-                                                 -0.2942, -2.2933, -0.2404, 72.0287])
+    np.testing.assert_array_equal(
+        ding.numbers, [0.78, -0.0596, 0.623, 0.5469, -0.419, -0.7248, 0.3042, 0.906, -0.2942, -2.2933, -0.2404, 72.0287]
+    )
     np.testing.assert_array_equal(ding.rotation[1], [0.5469, -0.419, -0.7248])  # row 2 = local Y axis
     (light,) = frame.lights
     assert light.name == "Light01" and not light.is_spot
@@ -127,26 +129,32 @@ def test_non_number() -> None:
     assert (e.line, e.column) == (2, 29) and "'O'" in e.message
 
 
-@pytest.mark.parametrize("text, line, words", [
-    ("frame 0\nteleport 1 2 3\ncamera 1 2 3 4 5 6 0 50\n", 2, "unknown command 'teleport'"),
-    ('frame 0\ntransform "a" 1 0 0 0 1 0 0 0 1 0 0 0\nframe 1\ncamera 1 2 3 4 5 6 0 50\n', 3,
-     "frame 0 (line 1) has no viewport line"),
-    ('frame 0\ntransform "a" 1 0 0 0 1 0 0 0 1 0 0 0\n', 2, "no viewport line"),
-    ("frame 0\ncamera 1 2 3 4 5 6 0 50\ntop 1 2 3 4\n", 3, "after the viewport line"),
-    ('transform "a" 1 0 0 0 1 0 0 0 1 0 0 0\n', 1, "before the first frame"),
-    ("frame 0\ncamera 1 2 3 4 5 6 0 50\nVERSION 201\n", 3, "VERSION must be the first line"),
-    ("frame 0\ntransform a 1 0 0 0 1 0 0 0 1 0 0 0\ncamera 1 2 3 4 5 6 0 50\n", 2, "quoted name"),
-    ('frame 0\ntransform "a 1 0 0 0 1 0 0 0 1 0 0 0\ncamera 1 2 3 4 5 6 0 50\n', 2, "no closing quote"),
-    ("frame 0\ncamera 1 2 3 4 5 6 0\n", 2, "x y z tx ty tz roll lens"),
-    ("frame 0\nuser 1 2 3 4 5 6\n", 2, "x y z horiz vert roll width"),
-    ('frame 0\nlight "l" 1 2 3 1 1\ncamera 1 2 3 4 5 6 0 50\n', 2, "x y z r g b"),
-    ('frame 0\nmorph "m" 1 "t" 1 0 0 0 1 0 0 0 1 0 0\ncamera 1 2 3 4 5 6 0 50\n', 2, "12 numbers"),
-    ('frame 0\nmorph "m" 2 "t" 1 0 0 0 1 0 0 0 1 0 0 0\ncamera 1 2 3 4 5 6 0 50\n', 2, "quoted name"),
-    ("frame x\ncamera 1 2 3 4 5 6 0 50\n", 1, "expected a number, got 'x'"),
-    ("frame 1.5\ncamera 1 2 3 4 5 6 0 50\n", 1, "whole number"),
-    ("\n\n", 1, "no frames"),
-    ('frame 0\ncamera 1 2 3 4 5 6 0 50\nframe 1\ntransform "a" 1 0 0', 4, "truncated"),
-])
+@pytest.mark.parametrize(
+    "text, line, words",
+    [
+        ("frame 0\nteleport 1 2 3\ncamera 1 2 3 4 5 6 0 50\n", 2, "unknown command 'teleport'"),
+        (
+            'frame 0\ntransform "a" 1 0 0 0 1 0 0 0 1 0 0 0\nframe 1\ncamera 1 2 3 4 5 6 0 50\n',
+            3,
+            "frame 0 (line 1) has no viewport line",
+        ),
+        ('frame 0\ntransform "a" 1 0 0 0 1 0 0 0 1 0 0 0\n', 2, "no viewport line"),
+        ("frame 0\ncamera 1 2 3 4 5 6 0 50\ntop 1 2 3 4\n", 3, "after the viewport line"),
+        ('transform "a" 1 0 0 0 1 0 0 0 1 0 0 0\n', 1, "before the first frame"),
+        ("frame 0\ncamera 1 2 3 4 5 6 0 50\nVERSION 201\n", 3, "VERSION must be the first line"),
+        ("frame 0\ntransform a 1 0 0 0 1 0 0 0 1 0 0 0\ncamera 1 2 3 4 5 6 0 50\n", 2, "quoted name"),
+        ('frame 0\ntransform "a 1 0 0 0 1 0 0 0 1 0 0 0\ncamera 1 2 3 4 5 6 0 50\n', 2, "no closing quote"),
+        ("frame 0\ncamera 1 2 3 4 5 6 0\n", 2, "x y z tx ty tz roll lens"),
+        ("frame 0\nuser 1 2 3 4 5 6\n", 2, "x y z horiz vert roll width"),
+        ('frame 0\nlight "l" 1 2 3 1 1\ncamera 1 2 3 4 5 6 0 50\n', 2, "x y z r g b"),
+        ('frame 0\nmorph "m" 1 "t" 1 0 0 0 1 0 0 0 1 0 0\ncamera 1 2 3 4 5 6 0 50\n', 2, "12 numbers"),
+        ('frame 0\nmorph "m" 2 "t" 1 0 0 0 1 0 0 0 1 0 0 0\ncamera 1 2 3 4 5 6 0 50\n', 2, "quoted name"),
+        ("frame x\ncamera 1 2 3 4 5 6 0 50\n", 1, "expected a number, got 'x'"),
+        ("frame 1.5\ncamera 1 2 3 4 5 6 0 50\n", 1, "whole number"),
+        ("\n\n", 1, "no frames"),
+        ('frame 0\ncamera 1 2 3 4 5 6 0 50\nframe 1\ntransform "a" 1 0 0', 4, "truncated"),
+    ],
+)
 def test_broken_input(text: str, line: int, words: str) -> None:
     e = _error(text)
     assert e.line == line and words in e.message
@@ -154,8 +162,9 @@ def test_broken_input(text: str, line: int, words: str) -> None:
 
 def test_load_attributes_errors_to_the_file(tmp_path: Path) -> None:
     path = tmp_path / "short.vue"
-    path.write_text('VERSION 201\r\n\r\nframe 0\r\ntransform "tie" 1 0 0 0 1 0 0 0 1 1.188 0\r\n'
-                    "camera 1 2 3 4 5 6 0 50\r\n")
+    path.write_text(
+        'VERSION 201\r\n\r\nframe 0\r\ntransform "tie" 1 0 0 0 1 0 0 0 1 1.188 0\r\ncamera 1 2 3 4 5 6 0 50\r\n'
+    )
     with pytest.raises(InputError) as info:
         load(path)
     assert str(info.value) == (f'{path}:4:42: transform "tie" takes 12 numbers T1..T12, got 11 numbers')

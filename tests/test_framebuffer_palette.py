@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from demokit import palette as pal
+from demokit.errors import InputError
 from demokit.framebuffer import Framebuffer
 from demokit.pngio import encode_indexed, read_indexed, write_indexed
-from demokit.errors import InputError
 
 
 def test_framebuffer_defaults_and_rgb():

@@ -1,10 +1,10 @@
 """The plasma kernel against the plain per-pixel formula."""
 
 import numpy as np
+from demokit_effects.basic import Plasma
 
 from demokit.effect import Context, Frame
 from demokit.framebuffer import Framebuffer
-from demokit_effects.basic import Plasma
 
 
 def reference(w, h, beat, speed, scale, shift, lo, hi):
@@ -12,8 +12,7 @@ def reference(w, h, beat, speed, scale, shift, lo, hi):
     xs, ys = x / w * 20.0, y / h * 12.5
     r = np.hypot(x - w / 2, y - h / 2) / max(w, h) * 40.0
     p, s = beat * speed, 1.0 / scale
-    v = (np.sin(xs * s + p) + np.sin(ys * s - p * 0.7) + np.sin((xs + ys) * s * 0.5 + p * 1.3)
-         + np.sin(r * s - p * 1.9))
+    v = np.sin(xs * s + p) + np.sin(ys * s - p * 0.7) + np.sin((xs + ys) * s * 0.5 + p * 1.3) + np.sin(r * s - p * 1.9)
     n = hi - lo + 1
     return np.floor(((v + 4.0) / 8.0 + shift) * n).astype(np.int64) % n + lo
 

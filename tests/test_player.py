@@ -43,7 +43,15 @@ def script(tmp_path):
 
 def headless(script, fps=30.0, start=0.0, **kw):
     lines = []
-    player = Player(load_demo(script), start=start, clock_for=lambda demo, t: FixedClock(fps, t), frame_step=1 / fps, watch_interval=0, log=lines.append, **kw)
+    player = Player(
+        load_demo(script),
+        start=start,
+        clock_for=lambda demo, t: FixedClock(fps, t),
+        frame_step=1 / fps,
+        watch_interval=0,
+        log=lines.append,
+        **kw,
+    )
     return player, lines
 
 
@@ -185,7 +193,7 @@ def test_r_reloads_on_request(script):
     assert lines[-1] == f"reloaded {script}"
 
 
-BOOM_PLUGIN = '''
+BOOM_PLUGIN = """
 from demokit import Effect, Param, hookimpl
 
 class Boom(Effect):
@@ -200,7 +208,7 @@ class Boom(Effect):
 @hookimpl
 def register_effects(register):
     register(Boom)
-'''
+"""
 
 
 def test_an_effect_that_fails_to_draw_is_shown_not_fatal(tmp_path):
@@ -246,7 +254,9 @@ def test_times_on_the_command_line_use_the_script_notation(script):
 
 def test_play_without_a_screen_names_demokit_render(script):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "SDL_VIDEODRIVER")}
-    proc = subprocess.run([sys.executable, "-m", "demokit", "play", str(script)], env=env, capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        [sys.executable, "-m", "demokit", "play", str(script)], env=env, capture_output=True, text=True, timeout=60
+    )
     assert proc.returncode == 1
     assert "demokit render" in proc.stderr and "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1

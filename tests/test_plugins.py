@@ -1,6 +1,5 @@
 """Plugins: entry points (built-ins the same way), the allow-list, failures that stay contained."""
 
-
 import pytest
 
 from demokit import plugins

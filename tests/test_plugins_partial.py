@@ -3,10 +3,11 @@
 import sys
 
 import demokit_effects
+
 from demokit import plugins
 from demokit.cli import main
 
-HALF_BROKEN = '''
+HALF_BROKEN = """
 from demokit import Effect, hookimpl
 
 class Good(Effect):
@@ -18,7 +19,7 @@ class Good(Effect):
 def register_effects(register):
     register(Good)
     raise ImportError("module two is broken")
-'''
+"""
 
 
 def test_effects_registered_before_an_error_are_kept(tmp_path):

@@ -127,8 +127,8 @@ def test_font_covers_printable_ascii_and_is_proportional():
         assert chr(code) in font.characters()
     assert font.glyph("i").shape[1] < font.glyph("W").shape[1]
     assert font.glyph("A").shape[0] == font.HEIGHT
-    assert font.glyph("g")[font.BASELINE:].any(), "descender below the baseline"
-    assert not font.glyph("A")[font.BASELINE:].any()
+    assert font.glyph("g")[font.BASELINE :].any(), "descender below the baseline"
+    assert not font.glyph("A")[font.BASELINE :].any()
     assert font.text_width("AB") == font.glyph("A").shape[1] + 1 + font.glyph("B").shape[1]
     assert np.array_equal(font.glyph("\x01"), font.glyph("?"))
 

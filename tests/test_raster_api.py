@@ -20,8 +20,16 @@ def draw(shading="flat", xy=XY, tris=TRI, **kw):
 
 def test_public_api():
     assert raster.__all__ == ["SHADINGS", "PhongLight", "Projection", "draw_mesh", "draw_triangles"]
-    assert SHADINGS == ("flat", "gouraud", "texture_affine", "texture_persp", "texture_gouraud", "envmap",
-                        "phong_env", "phong")
+    assert SHADINGS == (
+        "flat",
+        "gouraud",
+        "texture_affine",
+        "texture_persp",
+        "texture_gouraud",
+        "envmap",
+        "phong_env",
+        "phong",
+    )
 
 
 def test_unknown_shading_names_the_choices():
@@ -29,28 +37,34 @@ def test_unknown_shading_names_the_choices():
         draw("wire")
 
 
-@pytest.mark.parametrize("shading, kw, missing", [
-    ("gouraud", {"shade_table": TABLE}, "intensity"),
-    ("gouraud", {"intensity": IZ}, "shade_table"),
-    ("texture_persp", {"uv": XY}, "texture"),
-    ("texture_gouraud", {"uv": XY, "texture": TEX, "shade_table": TABLE}, "intensity"),
-    ("envmap", {"env_uv": XY}, "env_map"),
-    ("phong_env", {"env_uv": XY, "env_map": TEX, "shade_table": TABLE, "uv": XY}, "texture"),
-    ("phong", {"normals": np.ones((3, 3)), "shade_table": TABLE}, "phong"),
-])
+@pytest.mark.parametrize(
+    "shading, kw, missing",
+    [
+        ("gouraud", {"shade_table": TABLE}, "intensity"),
+        ("gouraud", {"intensity": IZ}, "shade_table"),
+        ("texture_persp", {"uv": XY}, "texture"),
+        ("texture_gouraud", {"uv": XY, "texture": TEX, "shade_table": TABLE}, "intensity"),
+        ("envmap", {"env_uv": XY}, "env_map"),
+        ("phong_env", {"env_uv": XY, "env_map": TEX, "shade_table": TABLE, "uv": XY}, "texture"),
+        ("phong", {"normals": np.ones((3, 3)), "shade_table": TABLE}, "phong"),
+    ],
+)
 def test_missing_attributes_are_named(shading, kw, missing):
     with pytest.raises(ValueError, match=f"needs.*{missing}="):
         draw(shading, **kw)
 
 
-@pytest.mark.parametrize("kw, message", [
-    (dict(xy=np.ones((3, 3))), r"xy must have shape \(N, 2\)"),
-    (dict(tris=[[0, 1, 3]]), r"tris index vertices 0..2, got 0..3"),
-    (dict(tris=[[0.0, 1.0, 2.0]]), "integer"),
-    (dict(color=300), "0..255"),
-    (dict(color=np.array([1, 2], dtype=np.uint8)), r"one per triangle \(1,\)"),
-    (dict(span=0), "span"),
-])
+@pytest.mark.parametrize(
+    "kw, message",
+    [
+        (dict(xy=np.ones((3, 3))), r"xy must have shape \(N, 2\)"),
+        (dict(tris=[[0, 1, 3]]), r"tris index vertices 0..2, got 0..3"),
+        (dict(tris=[[0.0, 1.0, 2.0]]), "integer"),
+        (dict(color=300), "0..255"),
+        (dict(color=np.array([1, 2], dtype=np.uint8)), r"one per triangle \(1,\)"),
+        (dict(span=0), "span"),
+    ],
+)
 def test_bad_inputs_raise(kw, message):
     with pytest.raises(ValueError, match=message):
         draw(**kw)

@@ -83,7 +83,9 @@ def test_fans_of_slivers_draw_every_pixel_once(count):
     ring = xy[1:]
     inside = np.ones((H, W), dtype=bool)
     for a, b in zip(ring, np.roll(ring, -1, axis=0)):
-        inside &= (b[0] - a[0]) * (cy - a[1]) - (b[1] - a[1]) * (cx - a[0]) > 0.1 * np.hypot(*(b - a))  # beyond snapping
+        inside &= (b[0] - a[0]) * (cy - a[1]) - (b[1] - a[1]) * (cx - a[0]) > 0.1 * np.hypot(
+            *(b - a)
+        )  # beyond snapping
     assert drawn[inside].all()
 
 

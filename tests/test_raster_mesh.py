@@ -31,8 +31,11 @@ def test_mesh_in_front_equals_projected_triangles():
     rng = np.random.default_rng(1)
     xyz = np.column_stack([rng.uniform(-2, 2, 30), rng.uniform(-1.5, 1.5, 30), rng.uniform(2, 6, 30)])
     tris = np.arange(30).reshape(-1, 3)
-    kw = dict(intensity=rng.uniform(0, 1, 30), shade_table=np.tile(np.arange(256, dtype=np.uint8), (8, 1)),
-              color=np.arange(10, dtype=np.uint8) * 20 + 5)
+    kw = dict(
+        intensity=rng.uniform(0, 1, 30),
+        shade_table=np.tile(np.arange(256, dtype=np.uint8), (8, 1)),
+        color=np.arange(10, dtype=np.uint8) * 20 + 5,
+    )
     a, b = Framebuffer(W, H), Framebuffer(W, H)
     na = mesh(a, xyz, tris, "gouraud", cull=False, **kw)
     xy, iz = PROJ.project(xyz)
@@ -128,11 +131,26 @@ def test_every_shading_draws_through_draw_mesh():
     tris = [[0, 1, 2], [0, 1, 3]]
     table = np.tile(np.arange(256, dtype=np.uint8), (16, 1))
     tex = rng.integers(1, 256, (256, 256)).astype(np.uint8)
-    kw = dict(intensity=np.ones(4), uv=rng.uniform(0, 256, (4, 2)), texture=tex, shade_table=table,
-              env_uv=rng.uniform(0, 256, (4, 2)), env_map=np.full((256, 256), 15, dtype=np.uint8),
-              normals=np.tile([0.0, 0.0, -1.0], (4, 1)), phong=PhongLight((0, 0, -1), (0, 0, -1)))
-    for shading in ("flat", "gouraud", "texture_affine", "texture_persp", "texture_gouraud", "envmap",
-                    "phong_env", "phong"):
+    kw = dict(
+        intensity=np.ones(4),
+        uv=rng.uniform(0, 256, (4, 2)),
+        texture=tex,
+        shade_table=table,
+        env_uv=rng.uniform(0, 256, (4, 2)),
+        env_map=np.full((256, 256), 15, dtype=np.uint8),
+        normals=np.tile([0.0, 0.0, -1.0], (4, 1)),
+        phong=PhongLight((0, 0, -1), (0, 0, -1)),
+    )
+    for shading in (
+        "flat",
+        "gouraud",
+        "texture_affine",
+        "texture_persp",
+        "texture_gouraud",
+        "envmap",
+        "phong_env",
+        "phong",
+    ):
         fb = Framebuffer(W, H)
         args = dict(kw)
         if shading == "envmap":

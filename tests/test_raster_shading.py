@@ -127,8 +127,15 @@ def test_constant_attributes_stay_exactly_constant():
         assert np.all(fb.pixels[mask] == int(np.floor(0.37 * 255 + 0.5)))
         uv = np.tile([37.0, 200.0], (3, 1))  # exactly on a texel boundary
         for shading in ("texture_affine", "texture_persp", "texture_gouraud"):
-            fb, _ = render(tri, shading, inv_z=inv_z, uv=uv, texture=tex, intensity=np.ones(3),
-                           shade_table=np.tile(np.arange(256, dtype=np.uint8), (4, 1)))
+            fb, _ = render(
+                tri,
+                shading,
+                inv_z=inv_z,
+                uv=uv,
+                texture=tex,
+                intensity=np.ones(3),
+                shade_table=np.tile(np.arange(256, dtype=np.uint8), (4, 1)),
+            )
             assert np.all(fb.pixels[mask] == tex[200, 37]), shading
 
 
@@ -143,8 +150,15 @@ def test_shade_levels_never_leave_the_table():
             tri = tri[0] + (tri - tri[0]) * [1.0, 0.02]  # a needle
         for inten in (rng.choice([0.0, 1.0], 3), rng.choice([-0.5, 1.5], 3)):
             for shading in ("gouraud", "texture_gouraud"):
-                fb, _ = render(tri, shading, intensity=inten, uv=rng.uniform(0, 256, (3, 2)), texture=tex,
-                               shade_table=identity_table(levels), inv_z=1.0 / rng.uniform(1, 5, 3))
+                fb, _ = render(
+                    tri,
+                    shading,
+                    intensity=inten,
+                    uv=rng.uniform(0, 256, (3, 2)),
+                    texture=tex,
+                    shade_table=identity_table(levels),
+                    inv_z=1.0 / rng.uniform(1, 5, 3),
+                )
                 mask = ref.coverage(tri, W, H)
                 got = fb.pixels[mask].astype(int)
                 assert got.max(initial=0) <= levels - 1
@@ -173,8 +187,9 @@ def test_phong_env_is_the_shade_table_at_the_env_level():
         level = np.minimum(lv.pixels, levels - 1)
         alone, _ = render(tri, "phong_env", inv_z=inv_z, env_uv=env_uv, env_map=env, shade_table=table, color=9)
         assert np.array_equal(alone.pixels[mask], table[level, 9][mask])
-        both, _ = render(tri, "phong_env", inv_z=inv_z, env_uv=env_uv, env_map=env, shade_table=table,
-                         uv=uv, texture=tex)
+        both, _ = render(
+            tri, "phong_env", inv_z=inv_z, env_uv=env_uv, env_map=env, shade_table=table, uv=uv, texture=tex
+        )
         assert np.array_equal(both.pixels[mask], table[level, texel.pixels][mask])
 
 
@@ -200,8 +215,7 @@ def test_phong_renormalises_interpolated_normals():
         diff = np.abs(fb.pixels.astype(int) - want)[mask]
         assert diff.max(initial=0) <= 1 and diff.mean() < 0.1
         # Scaling the normals must not change the picture: they are renormalised per pixel.
-        same, _ = render(tri, "phong", normals=normals * 3.0, phong=light,
-                         shade_table=identity_table(levels))
+        same, _ = render(tri, "phong", normals=normals * 3.0, phong=light, shade_table=identity_table(levels))
         assert np.abs(same.pixels.astype(int) - fb.pixels)[mask].max(initial=0) <= 1
         table = ((np.arange(levels)[:, None] + np.arange(256)[None, :]) % 256).astype(np.uint8)
         uv = rng.uniform(0, 256, (3, 2))
@@ -212,10 +226,14 @@ def test_phong_renormalises_interpolated_normals():
 
 def all_attributes(rng, nv):
     return dict(
-        intensity=rng.uniform(0, 1, nv), uv=rng.uniform(0, 600, (nv, 2)),
-        texture=rng.integers(0, 256, (256, 256)).astype(np.uint8), shade_table=identity_table(32),
-        env_uv=rng.uniform(0, 256, (nv, 2)), env_map=env_level_map(32),
-        normals=rng.normal(0, 1, (nv, 3)) + [0, 0, -1], phong=PhongLight((0, 0.5, -1), (0, 0.25, -1)),
+        intensity=rng.uniform(0, 1, nv),
+        uv=rng.uniform(0, 600, (nv, 2)),
+        texture=rng.integers(0, 256, (256, 256)).astype(np.uint8),
+        shade_table=identity_table(32),
+        env_uv=rng.uniform(0, 256, (nv, 2)),
+        env_map=env_level_map(32),
+        normals=rng.normal(0, 1, (nv, 3)) + [0, 0, -1],
+        phong=PhongLight((0, 0.5, -1), (0, 0.25, -1)),
     )
 
 

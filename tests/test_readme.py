@@ -4,12 +4,12 @@ import re
 from pathlib import Path
 
 import numpy as np
+from sound import write_tone
 
 from demokit.effect import Context, Frame
 from demokit.framebuffer import Framebuffer
 from demokit.runner import Runner
 from demokit.script import load_demo
-from sound import write_tone
 
 README = (Path(__file__).resolve().parents[1] / "README.md").read_text()
 

@@ -12,7 +12,7 @@ from demokit.runner import Runner
 from demokit.script import load_demo
 from demokit.timeline import Timeline, bench_timeline, synthetic
 
-RECORDER = '''
+RECORDER = """
 from demokit import Effect, Param, hookimpl
 
 SEEN = []
@@ -31,7 +31,7 @@ class Recorder(Effect):
 @hookimpl
 def register_effects(register):
     register(Recorder)
-'''
+"""
 
 
 def demo(tmp_path, text):
@@ -103,7 +103,9 @@ def test_palette_events(tmp_path):
     assert np.array_equal(frame(r, 1.5).palette, base)
     flash = frame(r, 2.0).palette
     assert (flash[:64] == 255).all() and np.array_equal(flash[64:], base[64:])
-    assert np.array_equal(frame(r, 2.75).palette[:64], np.rint(base[:64] + (255 - base[:64].astype(float)) * 0.25).astype(np.uint8))
+    assert np.array_equal(
+        frame(r, 2.75).palette[:64], np.rint(base[:64] + (255 - base[:64].astype(float)) * 0.25).astype(np.uint8)
+    )
     beats = r.demo.tempo.beats(5.0) - r.demo.tempo.beats(4.0)
     assert np.array_equal(frame(r, 5.0).palette[:64], np.roll(base[:64], int(3 * beats), axis=0))
     assert np.array_equal(frame(r, 6.0).palette, base)  # cycling ends
@@ -111,7 +113,9 @@ def test_palette_events(tmp_path):
 
 
 def test_effect_gets_time_not_a_clock(tmp_path):
-    d = demo(tmp_path, """
+    d = demo(
+        tmp_path,
+        """
         tempo: {bpm: 120}
         clips:
           - effect: recorder
@@ -121,7 +125,8 @@ def test_effect_gets_time_not_a_clock(tmp_path):
             params:
               level: {keys: [[0b, 0.0], [4b, 8.0]]}
               pos: {keys: [[0b, [0, 0, 0]], [2b, [2, 4, 6]]]}
-    """)
+    """,
+    )
     seen = d.registry.effects["recorder"].cls.__module__
     r = Runner(d)
     fb = frame(r, 3.0)
@@ -151,7 +156,9 @@ def test_framebuffer_must_match_the_screen(tmp_path):
 def test_timeline_interval_index_matches_a_scan():
     timeline, tempo, duration = synthetic(40, 400)
     for t in np.linspace(-1, duration + 1, 997):
-        expected = sorted((c for c in timeline.clips if c.start <= t < c.end), key=lambda c: (c.layer, timeline.clips.index(c)))
+        expected = sorted(
+            (c for c in timeline.clips if c.start <= t < c.end), key=lambda c: (c.layer, timeline.clips.index(c))
+        )
         assert timeline.active(t) == expected
     assert Timeline([]).active(3.0) == []
 

@@ -166,15 +166,42 @@ def test_real_scenes_render_with_textures_by_material_name(shared_data, tmp_path
     d = shared_data / "pcu_199809"
     out = tmp_path / "temple.png"
     code, out_text, err = run(
-        capsys, d / "derived" / "PCMAG.ASC", "--vue", d / "PCMAG.VUE", "--frame", "100", "--size", "160x120",
-        "--texture", d / "SAND.BMP", "--texture", d / "BENEDETI.BMP", "--texture", d / "METAL7.BMP",
-        "--texture", f"SKY TEXTURE={d / 'SKY.BMP'}", "-o", out,
+        capsys,
+        d / "derived" / "PCMAG.ASC",
+        "--vue",
+        d / "PCMAG.VUE",
+        "--frame",
+        "100",
+        "--size",
+        "160x120",
+        "--texture",
+        d / "SAND.BMP",
+        "--texture",
+        d / "BENEDETI.BMP",
+        "--texture",
+        d / "METAL7.BMP",
+        "--texture",
+        f"SKY TEXTURE={d / 'SKY.BMP'}",
+        "-o",
+        out,
     )
     assert code == 0, err
     pixels, palette = read_indexed(out)
     assert len(np.unique(pixels)) > 64  # four textures, shaded
-    code, _, err = run(capsys, d / "derived" / "LUDWIG.ASC", "--vue", d / "LUDWIG.VUE", "--camera", "Camera01",
-                       "--shading", "phong", "--size", "80x60", "-o", tmp_path / "bust.png")
+    code, _, err = run(
+        capsys,
+        d / "derived" / "LUDWIG.ASC",
+        "--vue",
+        d / "LUDWIG.VUE",
+        "--camera",
+        "Camera01",
+        "--shading",
+        "phong",
+        "--size",
+        "80x60",
+        "-o",
+        tmp_path / "bust.png",
+    )
     assert code == 0, err
 
 

@@ -67,31 +67,44 @@ def test_check_command_reports_ok(tmp_path, capsys):
 
 def test_bar_beat_is_not_read_as_base_60(tmp_path):
     # YAML 1.1 reads an unquoted 4:2 as the integer 242; the script must not.
-    d = load_demo(write(tmp_path, """
+    d = load_demo(
+        write(
+            tmp_path,
+            """
         tempo: {bpm: 60, beats_per_bar: 4}
         clips:
           - {effect: solid, start: 4:2, end: 10:0}
           - {effect: solid, start: "1:0", length: 1:1.5}
-    """))
+    """,
+        )
+    )
     assert d.clips[0].start == 18.0 and d.clips[0].end == 40.0
     assert d.clips[1].start == 4.0 and d.clips[1].end == 9.5
 
 
 def test_time_units_agree(tmp_path):
-    d = load_demo(write(tmp_path, """
+    d = load_demo(
+        write(
+            tmp_path,
+            """
         tempo: {bpm: 90, rows_per_beat: 6, beats_per_bar: 3, offset: 1.5}
         clips:
           - {effect: solid, start: 6b, end: 12.5}
           - {effect: solid, start: 2:0, end: 12.5s}
           - {effect: solid, start: 36r, length: 3s}
-    """))
+    """,
+        )
+    )
     assert [c.start for c in d.clips] == pytest.approx([1.5 + 6 * 60 / 90] * 3)
     assert [c.end for c in d.clips] == pytest.approx([12.5, 12.5, 1.5 + 4 + 3])
     assert [c.name for c in d.clips] == ["solid", "solid-2", "solid-3"]
 
 
 def test_row_keys_give_rockets_values(tmp_path):
-    d = load_demo(write(tmp_path, """
+    d = load_demo(
+        write(
+            tmp_path,
+            """
         tempo: {bpm: 125, rows_per_beat: 8}
         clips:
           - effect: plasma
@@ -99,23 +112,32 @@ def test_row_keys_give_rockets_values(tmp_path):
             length: 64r
             params:
               shift: {keys: [[0r, 0.0, ramp], [8r, 2.0, smooth], [24r, -1.0, step], [32r, 4.0]]}
-    """))
+    """,
+        )
+    )
     clip = d.clips[0]
-    rocket = Track([Key(r, v, m) for r, v, m in [(0, 0.0, "ramp"), (8, 2.0, "smooth"), (24, -1.0, "step"), (32, 4.0, "linear")]])
+    rocket = Track(
+        [Key(r, v, m) for r, v, m in [(0, 0.0, "ramp"), (8, 2.0, "smooth"), (24, -1.0, "step"), (32, 4.0, "linear")]]
+    )
     for row in (0, 3, 8, 13.5, 24, 30, 40):
         t = d.tempo.seconds_at_row(16 + row)
         assert clip.values(d.tempo.beats(t))["shift"] == pytest.approx(rocket(row), abs=1e-12)
 
 
 def test_params_get_defaults_and_int_tracks_round(tmp_path):
-    d = load_demo(write(tmp_path, """
+    d = load_demo(
+        write(
+            tmp_path,
+            """
         clips:
           - effect: solid
             start: 0
             length: 4b
             params:
               index: {keys: [[0b, 10], [1b, 11]]}
-    """))
+    """,
+        )
+    )
     clip = d.clips[0]
     assert clip.values(0.0) == {"index": 10, "top": 0.0, "bottom": 1.0}
     assert clip.values(0.4)["index"] == 10 and clip.values(0.6)["index"] == 11
@@ -123,7 +145,10 @@ def test_params_get_defaults_and_int_tracks_round(tmp_path):
 
 
 def test_keys_in_seconds_are_placed_on_the_beat_clock(tmp_path):
-    d = load_demo(write(tmp_path, """
+    d = load_demo(
+        write(
+            tmp_path,
+            """
         tempo: {bpm: 120, changes: [{at: 4b, bpm: 60}]}
         clips:
           - effect: plasma
@@ -131,7 +156,9 @@ def test_keys_in_seconds_are_placed_on_the_beat_clock(tmp_path):
             length: 8b
             params:
               shift: {keys: [[0s, 0.0], [3s, 3.0]]}
-    """))
+    """,
+        )
+    )
     clip = d.clips[0]
     for t in (1.0, 2.0, 3.0, 4.0):
         # 1..2 s runs at 120 bpm, 2..4 s at 60 bpm: linear in beats, not seconds
@@ -142,7 +169,8 @@ def test_keys_in_seconds_are_placed_on_the_beat_clock(tmp_path):
 
 def test_plugins_folder_next_to_the_script(tmp_path, capsys):
     (tmp_path / "plugins").mkdir()
-    (tmp_path / "plugins" / "stars.py").write_text(textwrap.dedent("""
+    (tmp_path / "plugins" / "stars.py").write_text(
+        textwrap.dedent("""
         from demokit import Effect, Param, hookimpl
 
         class Stars(Effect):
@@ -154,7 +182,8 @@ def test_plugins_folder_next_to_the_script(tmp_path, capsys):
         @hookimpl
         def register_effects(register):
             register(Stars)
-    """))
+    """)
+    )
     path = write(tmp_path, "clips: [{effect: stars, start: 0, length: 1, params: {count: 5}}]")
     d = load_demo(path)
     assert d.clips[0].effect == "stars"

@@ -13,7 +13,7 @@ from demokit.cli import main
 from demokit.errors import InputErrors
 from demokit.script import load_demo
 
-PROBE = '''
+PROBE = """
 from demokit import Effect, Param, hookimpl
 
 class Probe(Effect):
@@ -32,7 +32,7 @@ class Probe(Effect):
 @hookimpl
 def register_effects(register):
     register(Probe)
-'''
+"""
 
 
 @pytest.fixture
@@ -50,15 +50,21 @@ def check(tmp_path, capsys):
         prefix = f"{path}:"
         lines = captured.err.splitlines()
         assert all(line.startswith(prefix) for line in lines), lines
-        return [line[len(prefix):] for line in lines]
+        return [line[len(prefix) :] for line in lines]
 
     return run
 
 
 CASES = {
     "yaml syntax": ("clips: [\n  {effect: solid\n", "3:1: invalid YAML: expected ',' or '}', but got '<stream end>'"),
-    "not a mapping": ("- 1\n- 2\n", "1:1: the script: expected a mapping with keys title, screen, assets, palette, music, tempo, clips, palette_events, markers, duration, got a list"),
-    "unknown key": ("tmepo: {bpm: 120}\n", "1:1: unknown key 'tmepo' in the script (did you mean 'tempo'?); valid keys: title, screen, assets, palette, music, tempo, clips, palette_events, markers, duration"),
+    "not a mapping": (
+        "- 1\n- 2\n",
+        "1:1: the script: expected a mapping with keys title, screen, assets, palette, music, tempo, clips, palette_events, markers, duration, got a list",
+    ),
+    "unknown key": (
+        "tmepo: {bpm: 120}\n",
+        "1:1: unknown key 'tmepo' in the script (did you mean 'tempo'?); valid keys: title, screen, assets, palette, music, tempo, clips, palette_events, markers, duration",
+    ),
     "duplicate key": ("title: a\ntitle: b\n", "2:1: duplicate key 'title' in the script"),
     "wrong type": ("tempo: {bpm: fast}\n", "1:14: tempo bpm: expected a number, got 'fast'"),
     "bpm range": ("tempo:\n  bpm: 0\n", "2:8: tempo bpm: 0 is out of range; expected a number above 0"),
@@ -83,7 +89,10 @@ CASES = {
         "clips:\n  - {effect: solid, start: 0, end: 2, length: 1}\n",
         "2:5: clip 1 (solid): give exactly one of 'end' or 'length'",
     ),
-    "missing music": ("music: nowhere.ogg\n", "1:8: music: file 'nowhere.ogg' not found (looked for {dir}/nowhere.ogg)"),
+    "missing music": (
+        "music: nowhere.ogg\n",
+        "1:8: music: file 'nowhere.ogg' not found (looked for {dir}/nowhere.ogg)",
+    ),
     "missing path param": (
         "clips:\n  - {effect: probe, start: 0, length: 1, params: {image: sky.png}}\n",
         "2:58: clip 1 (probe) param 'image': file 'sky.png' not found (looked for {dir}/sky.png)",
@@ -96,7 +105,10 @@ CASES = {
         "tempo: {beats_per_bar: 3}\nmarkers: {drop: 4:3}\n",
         "2:17: marker 'drop': bars:beats 4:3: the beat must be below beats_per_bar (3)",
     ),
-    "bad colour": ("palette:\n  - {range: 7, colour: red}\n", "2:24: palette entry 1 colour: colour 'red': expected #rrggbb"),
+    "bad colour": (
+        "palette:\n  - {range: 7, colour: red}\n",
+        "2:24: palette entry 1 colour: colour 'red': expected #rrggbb",
+    ),
     "backwards range": (
         "clips:\n  - {effect: solid, start: 0, length: 1, palette: [200, 100]}\n",
         "2:51: clip 1 (solid) palette: range [200, 100] is backwards; expected first <= last",
@@ -145,7 +157,10 @@ CASES = {
         "palette_events:\n  - {cycle: [0, 15], start: 0, length: 1, to: 0.5}\n",
         "2:47: palette event 1: key 'to' does not apply to a cycle event",
     ),
-    "screen size": ("screen: {size: 320by200}\n", "1:16: screen size: expected WIDTHxHEIGHT (e.g. 320x200) or [width, height] between 1 and 4096, got '320by200'"),
+    "screen size": (
+        "screen: {size: 320by200}\n",
+        "1:16: screen size: expected WIDTHxHEIGHT (e.g. 320x200) or [width, height] between 1 and 4096, got '320by200'",
+    ),
     "missing effect": ("clips:\n  - {start: 0, length: 1}\n", "2:5: clip 1: missing key 'effect'"),
     "empty": ("", "1:1: the script is empty; expected a mapping with clips"),
 }
@@ -203,11 +218,45 @@ def test_broken_plugin_is_a_warning_when_unused(tmp_path, capsys):
     assert err.startswith("warning: plugin 'plugins/oops.py'") and "RuntimeError: boom" in err
 
 
-KEYS = ["title", "screen", "size", "pixel_aspect", "tempo", "bpm", "changes", "at", "clips", "effect", "start", "end",
-        "length", "params", "level", "pos", "keys", "mode", "outside", "palette", "range", "colour", "gradient",
-        "palette_events", "fade", "cycle", "markers", "duration", "value", "tension", "kind", "count"]
+KEYS = [
+    "title",
+    "screen",
+    "size",
+    "pixel_aspect",
+    "tempo",
+    "bpm",
+    "changes",
+    "at",
+    "clips",
+    "effect",
+    "start",
+    "end",
+    "length",
+    "params",
+    "level",
+    "pos",
+    "keys",
+    "mode",
+    "outside",
+    "palette",
+    "range",
+    "colour",
+    "gradient",
+    "palette_events",
+    "fade",
+    "cycle",
+    "markers",
+    "duration",
+    "value",
+    "tension",
+    "kind",
+    "count",
+]
 scalars = st.one_of(
-    st.none(), st.booleans(), st.integers(-300, 300), st.floats(allow_nan=True, allow_infinity=True),
+    st.none(),
+    st.booleans(),
+    st.integers(-300, 300),
+    st.floats(allow_nan=True, allow_infinity=True),
     st.sampled_from(["4:2", "16b", "128r", "1.5s", "probe", "solid", "cubic", "#ff00ff", "loop", "x", "", "1e400"]),
 )
 documents = st.recursive(

@@ -10,7 +10,16 @@ from demokit.shading import nearest_indices, shade_table, shaded_colours, table_
 def ramps_palette(steps: int = 32) -> np.ndarray:
     """Eight hue ramps of 32 shades each: a palette built for shading."""
     p = np.zeros((256, 3), dtype=np.uint8)
-    hues = [(255, 0, 0), (0, 255, 0), (0, 0, 255), (255, 255, 0), (0, 255, 255), (255, 0, 255), (255, 128, 0), (255, 255, 255)]
+    hues = [
+        (255, 0, 0),
+        (0, 255, 0),
+        (0, 0, 255),
+        (255, 255, 0),
+        (0, 255, 255),
+        (255, 0, 255),
+        (255, 128, 0),
+        (255, 255, 255),
+    ]
     for i, c in enumerate(hues):
         pal.ramp(p, i * steps, i * steps + steps - 1, (0, 0, 0), c)
     return p

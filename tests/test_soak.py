@@ -34,7 +34,13 @@ def test_twenty_thousand_frames_keep_rss_flat(tmp_path):
     script.write_text(SCRIPT)
     display = Display(320, 200, fullscreen=False, window_size=(640, 400))
     try:
-        player = Player(load_demo(script), display=display, clock_for=lambda demo, t: FixedClock(60, t), watch_interval=0.5, log=lambda line: None)
+        player = Player(
+            load_demo(script),
+            display=display,
+            clock_for=lambda demo, t: FixedClock(60, t),
+            watch_interval=0.5,
+            log=lambda line: None,
+        )
         player.step(["tab", "l"])  # overlay text every frame; loop the ~27 s demo over and over
 
         def run(n):

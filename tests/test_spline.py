@@ -11,7 +11,9 @@ from demokit.spline import Key, RotationTrack, TcbTrack
 
 def catmull_rom(p0, p1, p2, p3, u):
     """The textbook uniform Catmull-Rom segment between p1 and p2."""
-    return 0.5 * ((2 * p1) + (-p0 + p2) * u + (2 * p0 - 5 * p1 + 4 * p2 - p3) * u**2 + (-p0 + 3 * p1 - 3 * p2 + p3) * u**3)
+    return 0.5 * (
+        (2 * p1) + (-p0 + p2) * u + (2 * p0 - 5 * p1 + 4 * p2 - p3) * u**2 + (-p0 + 3 * p1 - 3 * p2 + p3) * u**3
+    )
 
 
 def test_zero_tcb_on_uniform_keys_is_catmull_rom():
@@ -110,7 +112,9 @@ def test_rotation_track_hits_keys_and_stays_unit():
 
 def test_rotation_keys_of_several_turns_spin():
     track = RotationTrack([Key(0, 0.0), Key(100, math.radians(720))], [[0, 0, 1], [0, 0, 1]])
-    assert angle_about_z(track(25)) == pytest.approx(180.0, abs=1e-6) or angle_about_z(track(25)) == pytest.approx(-180.0, abs=1e-6)
+    assert angle_about_z(track(25)) == pytest.approx(180.0, abs=1e-6) or angle_about_z(track(25)) == pytest.approx(
+        -180.0, abs=1e-6
+    )
     assert angle_about_z(track(12.5)) == pytest.approx(90.0, abs=1e-6)
     assert angle_about_z(track(62.5)) == pytest.approx(90.0, abs=1e-6)
 

@@ -35,7 +35,9 @@ def rocket_get_val(keys: list[tuple[int, float, str]], row: float) -> float:
 
 rocket_keys = st.lists(
     st.tuples(st.integers(0, 500), st.floats(-1e4, 1e4, width=32), st.sampled_from(ROCKET)),
-    min_size=1, max_size=12, unique_by=lambda k: k[0],
+    min_size=1,
+    max_size=12,
+    unique_by=lambda k: k[0],
 ).map(lambda ks: sorted(ks))
 
 

@@ -69,7 +69,9 @@ def x_display(request):
     read, write = os.pipe()
     xvfb = subprocess.Popen(
         ["Xvfb", "-displayfd", str(write), "-screen", "0", f"{SCREEN[0]}x{SCREEN[1]}x24", "-nolisten", "tcp"],
-        pass_fds=(write,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        pass_fds=(write,),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
     )
     request.addfinalizer(lambda: stop(xvfb))
     os.close(write)
@@ -92,7 +94,10 @@ class Player:
         self.env = dict(os.environ, DISPLAY=display, SDL_VIDEODRIVER="x11", SDL_AUDIODRIVER="dummy")
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "demokit", "play", str(script)],
-            env=self.env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            env=self.env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
         )
         self.lines: queue.Queue[str] = queue.Queue()
         threading.Thread(target=self._read, daemon=True).start()
@@ -118,7 +123,9 @@ class Player:
         subprocess.run(["xdotool", "key", "--clearmodifiers", name], env=self.env, check=True)
 
     def screenshot(self) -> np.ndarray:
-        raw = subprocess.run(["import", "-window", "root", "-depth", "8", "rgb:-"], env=self.env, capture_output=True, check=True).stdout
+        raw = subprocess.run(
+            ["import", "-window", "root", "-depth", "8", "rgb:-"], env=self.env, capture_output=True, check=True
+        ).stdout
         return np.frombuffer(raw, np.uint8).reshape(SCREEN[1], SCREEN[0], 3)
 
 
@@ -128,7 +135,9 @@ def expected_screen(script: Path, t: float) -> np.ndarray:
     Runner(demo).render(t, fb)
     lay = fit(demo.width, demo.height, demo.pixel_aspect, *SCREEN)
     screen = np.zeros((SCREEN[1], SCREEN[0], 3), np.uint8)
-    screen[lay.y : lay.y + lay.height, lay.x : lay.x + lay.width] = np.repeat(np.repeat(fb.to_rgb(), lay.sy, 0), lay.sx, 1)
+    screen[lay.y : lay.y + lay.height, lay.x : lay.x + lay.width] = np.repeat(
+        np.repeat(fb.to_rgb(), lay.sy, 0), lay.sx, 1
+    )
     return screen
 
 
@@ -144,7 +153,9 @@ def wait_for_screen(player: Player, expected: np.ndarray) -> None:
         wait_for(matches, "the screen to show the frame", timeout=10)
     except AssertionError:
         wrong = int((last["shot"] != expected).any(axis=2).sum())
-        raise AssertionError(f"{wrong} of {expected.shape[0] * expected.shape[1]} screen pixels differ from the scaled framebuffer") from None
+        raise AssertionError(
+            f"{wrong} of {expected.shape[0] * expected.shape[1]} screen pixels differ from the scaled framebuffer"
+        ) from None
 
 
 def test_fullscreen_play_shows_the_frame_crisply_and_keys_pause_and_seek(x_display, tmp_path):
@@ -155,7 +166,9 @@ def test_fullscreen_play_shows_the_frame_crisply_and_keys_pause_and_seek(x_displ
     try:
         player.expect("start")
         search = ["xdotool", "search", "--onlyvisible", "--pid", str(player.proc.pid)]
-        wid = wait_for(lambda: subprocess.run(search, env=player.env, capture_output=True, text=True).stdout.split(), "the window")
+        wid = wait_for(
+            lambda: subprocess.run(search, env=player.env, capture_output=True, text=True).stdout.split(), "the window"
+        )
         subprocess.run(["xdotool", "windowactivate", "--sync", wid[0]], env=player.env, capture_output=True)
 
         player.key("space")

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Standalone converter: the same code as ``demokit convert``, without the demokit CLI.
 
-    python tools/convert3d.py PCMAG.3DS -o pcmag.vue
+python tools/convert3d.py PCMAG.3DS -o pcmag.vue
 """
 
 import sys

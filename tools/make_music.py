@@ -48,14 +48,14 @@ DRUMS = {
 
 #: The order list: for each section (bars), the channels that play.
 SECTIONS = [
-    (0, 4, ("pad",)),                                     # title: pad alone
-    (4, 8, ("pad", "hat", "bass")),                       # tunnel
+    (0, 4, ("pad",)),  # title: pad alone
+    (4, 8, ("pad", "hat", "bass")),  # tunnel
     (8, 12, ("kick", "hat", "bass", "pad")),
-    (12, 20, ("kick", "snare", "hat", "bass", "lead")),   # rotozoom
-    (20, 28, ("pad", "hat", "lead_soft")),                # water: breakdown
+    (12, 20, ("kick", "snare", "hat", "bass", "lead")),  # rotozoom
+    (20, 28, ("pad", "hat", "lead_soft")),  # water: breakdown
     (28, 36, ("kick", "snare", "hat16", "bass", "lead", "pad")),  # envmap, phong
-    (36, 44, ("kick", "snare", "hat", "bass", "pad")),    # scene
-    (44, 48, ("pad",)),                                   # credits
+    (36, 44, ("kick", "snare", "hat", "bass", "pad")),  # scene
+    (44, 48, ("pad",)),  # credits
 ]
 
 
@@ -222,8 +222,26 @@ def write(path: Path, samples: np.ndarray) -> Path:
     with tempfile.TemporaryDirectory() as work, atomic.replacing(path, ".ogg") as tmp:
         wav = Path(work) / "music.wav"
         write_wav(wav, samples)
-        subprocess.run([exe, "-v", "error", "-y", "-i", str(wav), "-c:a", "libvorbis", "-q:a", "2",
-                        "-map_metadata", "-1", "-fflags", "+bitexact", str(tmp)], check=True)
+        subprocess.run(
+            [
+                exe,
+                "-v",
+                "error",
+                "-y",
+                "-i",
+                str(wav),
+                "-c:a",
+                "libvorbis",
+                "-q:a",
+                "2",
+                "-map_metadata",
+                "-1",
+                "-fflags",
+                "+bitexact",
+                str(tmp),
+            ],
+            check=True,
+        )
     return path
 
 

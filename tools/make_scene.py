@@ -26,15 +26,31 @@ from demokit.procedural import meshes, palettes, textures
 DEMOS = Path(__file__).resolve().parents[1] / "demos"
 
 #: A column: base, shaft, capital (radius, height), bottom to top.
-COLUMN = [(0.0, 0.0), (6.0, 0.0), (6.0, 2.0), (4.5, 3.0), (3.6, 4.0), (3.2, 36.0), (4.5, 38.0), (6.0, 39.0),
-          (6.0, 41.0), (0.0, 41.0)]
+COLUMN = [
+    (0.0, 0.0),
+    (6.0, 0.0),
+    (6.0, 2.0),
+    (4.5, 3.0),
+    (3.6, 4.0),
+    (3.2, 36.0),
+    (4.5, 38.0),
+    (6.0, 39.0),
+    (6.0, 41.0),
+    (0.0, 41.0),
+]
 
 #: Texture files: material → (generator, ramp).
-TEXTURES = {"MARBLE": ("marble", "marble"), "FLOOR": ("checker", "copper"), "GOLD": ("wood", "gold"), "BEAM": ("clouds", "sky")}
+TEXTURES = {
+    "MARBLE": ("marble", "marble"),
+    "FLOOR": ("checker", "copper"),
+    "GOLD": ("wood", "gold"),
+    "BEAM": ("clouds", "sky"),
+}
 
 
-def placed(mesh: Mesh, name: str, material: str, scale: float | np.ndarray = 1.0, offset=(0.0, 0.0, 0.0),
-           uv_scale: float = 1.0) -> Mesh:
+def placed(
+    mesh: Mesh, name: str, material: str, scale: float | np.ndarray = 1.0, offset=(0.0, 0.0, 0.0), uv_scale: float = 1.0
+) -> Mesh:
     """A copy of ``mesh`` scaled, moved (world coordinates, as ASC stores them) and renamed."""
     v = np.asarray(mesh.vertices) * scale + np.asarray(offset, dtype=np.float64)
     return replace(mesh, name=name, vertices=v, materials=[material], uv=np.asarray(mesh.uv) * uv_scale)
@@ -50,7 +66,9 @@ def hall() -> Scene:
     parts.append(placed(meshes.torus(1.0, 0.045, 48, 6), "Beam", "BEAM", scale=62.0, offset=(0, 0, 44.0)))
     knot = meshes.torus_knot(2, 3, 1.0, 0.4, 0.16, segments=128, sides=8)
     parts.append(placed(knot, "Knot", "GOLD", scale=18.0, offset=(0, 0, 26.0)))
-    parts.append(placed(meshes.lathe("goblet", 16), "Pedestal", "MARBLE", scale=np.array([8.0, 8.0, 4.0]), offset=(0, 0, 4.0)))
+    parts.append(
+        placed(meshes.lathe("goblet", 16), "Pedestal", "MARBLE", scale=np.array([8.0, 8.0, 4.0]), offset=(0, 0, 4.0))
+    )
     lights = [
         Light("Sun", np.array([80.0, -120.0, 160.0]), np.array([1.0, 0.95, 0.85])),
         Light("Fill", np.array([-120.0, 80.0, 60.0]), np.array([0.35, 0.4, 0.6])),

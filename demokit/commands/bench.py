@@ -31,13 +31,25 @@ from demokit.raster import SHADINGS
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print a JSON list of results instead of a table")
-    parser.add_argument("--size", nargs="+", action="extend", metavar="WxH",
-                        help="screen sizes (default: 320x200 640x480 1920x1080)")
-    parser.add_argument("--shading", nargs="+", action="extend", choices=SHADINGS, metavar="MODE",
-                        help=f"shadings to time (default: all of {', '.join(SHADINGS)})")
+    parser.add_argument(
+        "--size", nargs="+", action="extend", metavar="WxH", help="screen sizes (default: 320x200 640x480 1920x1080)"
+    )
+    parser.add_argument(
+        "--shading",
+        nargs="+",
+        action="extend",
+        choices=SHADINGS,
+        metavar="MODE",
+        help=f"shadings to time (default: all of {', '.join(SHADINGS)})",
+    )
     parser.add_argument("--runs", type=int, default=7, help="timed frames per case; the median is reported (default 7)")
-    parser.add_argument("--suite", action="append", choices=[*bench_suites.SUITES, "all"], metavar="NAME",
-                        help=f"what to time (repeatable): {', '.join(bench_suites.SUITES)} or all (default: raster)")
+    parser.add_argument(
+        "--suite",
+        action="append",
+        choices=[*bench_suites.SUITES, "all"],
+        metavar="NAME",
+        help=f"what to time (repeatable): {', '.join(bench_suites.SUITES)} or all (default: raster)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -73,11 +85,16 @@ def _raster(sizes, shadings, runs: int, quiet: bool) -> list[dict]:
     for r in bench.run(sizes, shadings, runs):
         rows.append(r)
         if not quiet:
-            print(f"{r['scene']:8} {r['size']:>10} {r['shading']:16} {r['triangles']:>6} {r['pixels']:>9} "
-                  f"{r['ms_median']:>9.3f} {r['ns_per_pixel']:>7.2f} {r['first_call_ms']:>8.1f} ms", flush=True)
+            print(
+                f"{r['scene']:8} {r['size']:>10} {r['shading']:16} {r['triangles']:>6} {r['pixels']:>9} "
+                f"{r['ms_median']:>9.3f} {r['ns_per_pixel']:>7.2f} {r['first_call_ms']:>8.1f} ms",
+                flush=True,
+            )
     if not quiet:
         one, _ = bench.startup([shadings[0]])
         every, inner = bench.startup(shadings)
-        print(f"\nfresh process, first frame ({shadings[0]}): {one:.2f} s wall; "
-              f"one frame of each of {len(shadings)} shadings: {every:.2f} s wall ({inner:.2f} s after interpreter start)")
+        print(
+            f"\nfresh process, first frame ({shadings[0]}): {one:.2f} s wall; "
+            f"one frame of each of {len(shadings)} shadings: {every:.2f} s wall ({inner:.2f} s after interpreter start)"
+        )
     return rows

@@ -25,7 +25,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("inputs", nargs="*", type=Path, metavar="INPUT", help="files to convert")
     parser.add_argument("-o", "--output", type=Path, help="output file: .vue (animation) or .asc (meshes)")
     parser.add_argument("--force", action="store_true", help="replace an existing output file")
-    parser.add_argument("--fps", type=float, help="output frames per second (.3DS: resample from 30; .keys: for time: keys)")
+    parser.add_argument(
+        "--fps", type=float, help="output frames per second (.3DS: resample from 30; .keys: for time: keys)"
+    )
     parser.add_argument("--list", action="store_true", help="list the importers and exit")
 
 

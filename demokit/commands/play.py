@@ -28,7 +28,9 @@ def _scale(text: str) -> int:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     scriptargs.add_arguments(parser)
     parser.add_argument("--window", action="store_true", help="play in a window instead of fullscreen")
-    parser.add_argument("--scale", type=_scale, help="screen pixels per framebuffer pixel (default: the largest that fits)")
+    parser.add_argument(
+        "--scale", type=_scale, help="screen pixels per framebuffer pixel (default: the largest that fits)"
+    )
     parser.add_argument("--start", help="start time (script notation: 12.5, 16b, 4:0, 128r)")
 
 
@@ -42,7 +44,13 @@ def run(args: argparse.Namespace) -> int:
         print(f"demokit: warning: {warning}", file=sys.stderr)
     start = demo_time(args.start, demo, "--start") or 0.0
     try:
-        return play(demo, fullscreen=not args.window, scale=args.scale, start=start, load=lambda path: load_demo(path, assets=args.assets))
+        return play(
+            demo,
+            fullscreen=not args.window,
+            scale=args.scale,
+            start=start,
+            load=lambda path: load_demo(path, assets=args.assets),
+        )
     except NoDisplayError as e:
         command = " ".join(["demokit render"] + ([str(args.script)] if args.script else []) + ["-o demo.mp4"])
         print(f"demokit play: {e}. Without a screen, render a video or PNG frames instead: {command}", file=sys.stderr)

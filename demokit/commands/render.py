@@ -52,11 +52,15 @@ def _fps(text: str) -> float:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     scriptargs.add_arguments(parser)
-    parser.add_argument("-o", "--output", required=True, type=Path, help="OUT.mp4 / .mkv / .webm, or a folder for PNG frames")
+    parser.add_argument(
+        "-o", "--output", required=True, type=Path, help="OUT.mp4 / .mkv / .webm, or a folder for PNG frames"
+    )
     parser.add_argument("--fps", type=_fps, default=60.0, help="frames per second (default 60)")
     parser.add_argument("--start", help="first frame's time (script notation: 12.5, 16b, 4:0, 128r; default 0)")
     parser.add_argument("--end", help="end time, exclusive (default: the end of the demo)")
-    parser.add_argument("--size", type=_size, help="output size WIDTHxHEIGHT, nearest-neighbour scaled (default: the script's)")
+    parser.add_argument(
+        "--size", type=_size, help="output size WIDTHxHEIGHT, nearest-neighbour scaled (default: the script's)"
+    )
 
 
 def run(args: argparse.Namespace) -> int:

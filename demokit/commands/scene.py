@@ -27,25 +27,35 @@ from demokit.errors import InputError, UsageError
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", type=Path, help="scene: .asc (or a .3d mesh)")
     p.add_argument("--vue", type=Path, help="animation to play on the scene: a .vue file, or a key file (.keys)")
-    p.add_argument("--frame", type=float, default=None, help="frame to render (fractions interpolate); default: the first")
+    p.add_argument(
+        "--frame", type=float, default=None, help="frame to render (fractions interpolate); default: the first"
+    )
     p.add_argument("--size", default="640x480", help="image size WxH (default 640x480)")
-    p.add_argument("--shading", default=None, metavar="MODE",
-                   help="flat, gouraud, texture_affine, texture_persp, texture_gouraud, envmap, phong_env or phong "
-                        "(default: texture_gouraud with a texture, else gouraud)")
+    p.add_argument(
+        "--shading",
+        default=None,
+        metavar="MODE",
+        help="flat, gouraud, texture_affine, texture_persp, texture_gouraud, envmap, phong_env or phong "
+        "(default: texture_gouraud with a texture, else gouraud)",
+    )
     p.add_argument("--fov", type=float, default=None, help="horizontal field of view in degrees (overrides the lens)")
-    p.add_argument("--texture", action="append", default=[], metavar="[MATERIAL=]IMAGE", help="texture image (repeatable)")
+    p.add_argument(
+        "--texture", action="append", default=[], metavar="[MATERIAL=]IMAGE", help="texture image (repeatable)"
+    )
     p.add_argument("--camera", default=None, metavar="NAME", help="use this ASC camera instead of the VUE's")
     p.add_argument("--background", default="#000000", metavar="#RRGGBB", help="colour where no triangle is drawn")
     p.add_argument("--compat-1998", action="store_true", help="apply VUE rotations transposed, as the 1998 engine did")
     p.add_argument("-o", "--output", type=Path, help="write this frame as an 8-bit PNG instead of opening a window")
-    p.add_argument("--bench", type=int, default=None, metavar="FRAMES", help="render FRAMES frames and print the median time")
+    p.add_argument(
+        "--bench", type=int, default=None, metavar="FRAMES", help="render FRAMES frames and print the median time"
+    )
 
 
 def build_renderer(args):
     """Load the files named on the command line and set up the engine for them."""
+    from demokit.convert.keyfile import load_animation
     from demokit.engine import materials as mat
     from demokit.engine.renderer import Renderer
-    from demokit.convert.keyfile import load_animation
     from demokit.formats import load_scene, load_texture
 
     for path in [args.file, args.vue]:
@@ -75,8 +85,17 @@ def build_renderer(args):
     if args.fov is not None and not 0 < args.fov < 180:
         raise UsageError(f"--fov {args.fov}: expected 0 < degrees < 180")
     try:
-        return Renderer(scene, vue, textures=textures, default_texture=default, shading=shading, background=background,
-                        fov=args.fov, camera=args.camera, transpose_1998=args.compat_1998)
+        return Renderer(
+            scene,
+            vue,
+            textures=textures,
+            default_texture=default,
+            shading=shading,
+            background=background,
+            fov=args.fov,
+            camera=args.camera,
+            transpose_1998=args.compat_1998,
+        )
     except KeyError as e:
         raise UsageError(f"--camera: {e.args[0]}") from None
 
@@ -90,7 +109,9 @@ def _texture_args(values: list[str], materials: list[str]) -> tuple[dict[str, Pa
             unnamed.append(Path(value))
             continue
         if name.upper() not in upper:
-            raise UsageError(f"--texture {value!r}: no material {name!r} in the scene; materials: {', '.join(materials) or 'none'}")
+            raise UsageError(
+                f"--texture {value!r}: no material {name!r} in the scene; materials: {', '.join(materials) or 'none'}"
+            )
         named[name] = Path(image)
     return named, unnamed
 

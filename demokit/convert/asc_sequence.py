@@ -172,8 +172,16 @@ def sequence_to_vue(frames: list[tuple[Path, Scene]]) -> tuple[Vue, list[str]]:
             frame.transforms.append(Transform(key[0], fit.matrix[:3].copy(), fit.matrix[3].copy()))
         for key in lights0:
             light: Light = lights[key]
-            frame.lights.append(Light(light.name, np.asarray(light.position, float), np.asarray(light.colour, float),
-                                      light.target, light.hotspot, light.falloff))
+            frame.lights.append(
+                Light(
+                    light.name,
+                    np.asarray(light.position, float),
+                    np.asarray(light.colour, float),
+                    light.target,
+                    light.hotspot,
+                    light.falloff,
+                )
+            )
         frame.viewport = _camera(scene, path, camera_name)
         vue.frames.append(frame)
     notes = [
@@ -189,4 +197,6 @@ def _same_names(first: dict, here: dict, path0: Path, path: Path, what: str) -> 
             raise InputError(f'{what} "{key[0]}" of {path0} is missing from this frame', path)
     for key in here:
         if key not in first:
-            raise InputError(f'{what} "{key[0]}" is not in the first frame {path0}; every frame needs the same {what}s', path)
+            raise InputError(
+                f'{what} "{key[0]}" is not in the first frame {path0}; every frame needs the same {what}s', path
+            )

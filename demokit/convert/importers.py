@@ -20,9 +20,9 @@ third-party plugins::
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 from demokit import plugins
 from demokit.convert.asc_sequence import order_sequence, sequence_to_vue

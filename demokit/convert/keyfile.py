@@ -96,7 +96,9 @@ class _Doc:
             f = self.mapping(k, KEY_FIELDS, f"{what} key")
             if "value" not in f:
                 raise self.fail(k, f"{what} key: needs a value")
-            value = self.vector(f["value"], size, f"{what} value") if size > 1 else self.number(f["value"], f"{what} value")
+            value = (
+                self.vector(f["value"], size, f"{what} value") if size > 1 else self.number(f["value"], f"{what} value")
+            )
             keys.append(spline.Key(self._time(k, f, what), value, **self._tcb(f, what)))
         return spline.TcbTrack(self._increasing(keys, node, what))
 
@@ -173,8 +175,12 @@ def parse_keyfile(text: str, file: str | Path | None = None, fps: float | None =
         root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
-        raise InputError(f"not valid YAML: {e.problem or e.context}", file,
-                         mark.line + 1 if mark else None, mark.column + 1 if mark else None) from None
+        raise InputError(
+            f"not valid YAML: {e.problem or e.context}",
+            file,
+            mark.line + 1 if mark else None,
+            mark.column + 1 if mark else None,
+        ) from None
     if root is None:
         raise InputError("the key file is empty: it needs at least a camera", file)
     top = doc.mapping(root, TOP_FIELDS, "key file")
@@ -204,7 +210,9 @@ def parse_keyfile(text: str, file: str | Path | None = None, fps: float | None =
     if "frames" in top:
         span = doc.vector(top["frames"], 2, "frames")
         if span[1] < span[0] or span[0] < 0 or not np.array_equal(span, np.round(span)):
-            raise doc.fail(top["frames"], f"frames: expected [first, last] with 0 <= first <= last, got {span.tolist()}")
+            raise doc.fail(
+                top["frames"], f"frames: expected [first, last] with 0 <= first <= last, got {span.tolist()}"
+            )
         first, final = int(span[0]), int(span[1])
     vue = Vue(version=201)
     for n in range(first, final + 1):

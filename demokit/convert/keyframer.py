@@ -109,7 +109,9 @@ class KeyframerScene:
             elif n.parent_id in by_id:
                 self.parent.append(by_id[n.parent_id])
             else:
-                raise InputError(f"byte {n.offset}: node {n.name!r} names parent node {n.parent_id}, which does not exist", file)
+                raise InputError(
+                    f"byte {n.offset}: node {n.name!r} names parent node {n.parent_id}, which does not exist", file
+                )
         self.order = self._topological()
 
     def _topological(self) -> list[int]:
@@ -125,7 +127,9 @@ class KeyframerScene:
                 i = self.parent[i]
             if i is not None and state[i] == 1:
                 n = self.nodes[i]
-                raise InputError(f"byte {n.offset}: node {n.name!r} is its own ancestor (a cycle in the hierarchy)", self.file)
+                raise InputError(
+                    f"byte {n.offset}: node {n.name!r} is its own ancestor (a cycle in the hierarchy)", self.file
+                )
             for j in reversed(chain):
                 state[j] = 2
                 order.append(j)
@@ -169,7 +173,9 @@ class KeyframerScene:
 
     def _light(self, i: int, poses: list[Pose], time: float) -> Light:
         node, tr = self.nodes[i], self.tracks[i]
-        base = next((light for light in self.source.scene.lights if light.name == node.name), Light(node.name, np.zeros(3)))
+        base = next(
+            (light for light in self.source.scene.lights if light.name == node.name), Light(node.name, np.zeros(3))
+        )
         colour = tr.colour(time) if tr.colour else base.colour
         light = Light(node.name, poses[i].world[:3, 3].copy(), np.asarray(colour, dtype=np.float64))
         if node.kind == "spot":

@@ -31,15 +31,27 @@ COLOR_F, COLOR_24, COLOR_LIN_24, COLOR_LIN_F = 0x0010, 0x0011, 0x0012, 0x0013
 AMBIENT = 0x2100
 SEGMENT = 0xB008
 NODE_KINDS = {
-    0xB001: "ambient", 0xB002: "object", 0xB003: "camera", 0xB004: "target",
-    0xB005: "light", 0xB006: "spot_target", 0xB007: "spot",
+    0xB001: "ambient",
+    0xB002: "object",
+    0xB003: "camera",
+    0xB004: "target",
+    0xB005: "light",
+    0xB006: "spot_target",
+    0xB007: "spot",
 }
 NODE_ID, NODE_HEADER, INSTANCE_NAME, PIVOT = 0xB030, 0xB010, 0xB011, 0xB013
 #: Track chunk → (track name, floats per key value; None for a name, 0 for none).
 TRACKS = {
-    0xB020: ("position", 3), 0xB021: ("rotation", 4), 0xB022: ("scale", 3),
-    0xB023: ("fov", 1), 0xB024: ("roll", 1), 0xB025: ("colour", 3),
-    0xB026: ("morph", None), 0xB027: ("hotspot", 1), 0xB028: ("falloff", 1), 0xB029: ("hide", 0),
+    0xB020: ("position", 3),
+    0xB021: ("rotation", 4),
+    0xB022: ("scale", 3),
+    0xB023: ("fov", 1),
+    0xB024: ("roll", 1),
+    0xB025: ("colour", 3),
+    0xB026: ("morph", None),
+    0xB027: ("hotspot", 1),
+    0xB028: ("falloff", 1),
+    0xB029: ("hide", 0),
 }
 NODE_HIDDEN = 0x0800
 NO_PARENT = 0xFFFF
@@ -257,7 +269,9 @@ def _trimesh(r: _Reader, name: str, s: int, e: int) -> tuple[Mesh, np.ndarray]:
                     r.need(p + 2, 2 * k, se, f"{k} material face indices")
                     idx = np.frombuffer(r.data, "<u2", k, p + 2).astype(np.int64)
                     if k and idx.max() >= n:
-                        raise r.fail(p + 2, f"object {name!r}: material {mat!r} names face {idx.max()}, but there are {n} faces")
+                        raise r.fail(
+                            p + 2, f"object {name!r}: material {mat!r} names face {idx.max()}, but there are {n} faces"
+                        )
                     if mat not in materials:
                         materials.append(mat)
                     face_material[idx] = materials.index(mat)
@@ -265,7 +279,9 @@ def _trimesh(r: _Reader, name: str, s: int, e: int) -> tuple[Mesh, np.ndarray]:
                     r.need(ss, 4 * n, se, f"smoothing groups of {n} faces")
                     smoothing = np.frombuffer(r.data, "<u4", n, ss).copy()
     if len(faces) and faces.max() >= len(vertices):
-        raise InputError(f"object {name!r}: a face uses vertex {faces.max()}, but there are {len(vertices)} vertices", r.file)
+        raise InputError(
+            f"object {name!r}: a face uses vertex {faces.max()}, but there are {len(vertices)} vertices", r.file
+        )
     if uv is not None and len(uv) != len(vertices):
         uv = None
     # Face flag bits 2, 1, 0 are the AB, BC, CA edge-visibility flags.

@@ -18,6 +18,20 @@ from demokit.engine.renderer import Renderer, auto_camera, render_mesh
 from demokit.engine.transform import Pose
 
 __all__ = [
-    "Camera", "Frustum", "LightSet", "Look", "Materials", "Playback", "Pose", "PreparedMesh", "Renderer",
-    "SceneState", "View", "auto_camera", "build_materials", "draw_object", "pixel_aspect_for", "render_mesh",
+    "Camera",
+    "Frustum",
+    "LightSet",
+    "Look",
+    "Materials",
+    "Playback",
+    "Pose",
+    "PreparedMesh",
+    "Renderer",
+    "SceneState",
+    "View",
+    "auto_camera",
+    "build_materials",
+    "draw_object",
+    "pixel_aspect_for",
+    "render_mesh",
 ]

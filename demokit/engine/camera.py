@@ -66,7 +66,7 @@ class Camera:
             raise ValueError(f"near {self.near}, far {self.far}: expected 0 < near < far")
 
     @classmethod
-    def from_model(cls, cam: model.Camera, **kw) -> "Camera":
+    def from_model(cls, cam: model.Camera, **kw) -> Camera:
         """A 3D Studio camera (lens in mm) as a demokit camera."""
         return cls(cam.position, cam.target, cam.roll, fov=kw.pop("fov", None) or cam.fov, **kw)
 
@@ -97,7 +97,9 @@ class Camera:
         r = self.basis()
         return r, -r @ self.position
 
-    def projection_params(self, width: int, height: int, pixel_aspect: float = 1.0) -> tuple[float, float, float, float]:
+    def projection_params(
+        self, width: int, height: int, pixel_aspect: float = 1.0
+    ) -> tuple[float, float, float, float]:
         """(fx, fy, cx, cy) for ``sx = cx + fx·x/z``, ``sy = cy − fy·y/z``.
 
         The horizontal fov spans the image width; ``pixel_aspect`` (pixel width / height)
@@ -110,7 +112,7 @@ class Camera:
         """The raster's :class:`Projection` for a width×height image."""
         return _lens(float(self.fov), width, height, float(pixel_aspect), float(self.near), float(self.far))[0]
 
-    def frustum(self, width: int, height: int, pixel_aspect: float = 1.0) -> "Frustum":
+    def frustum(self, width: int, height: int, pixel_aspect: float = 1.0) -> Frustum:
         """The view frustum in camera space for a width×height image."""
         return _lens(float(self.fov), width, height, float(pixel_aspect), float(self.near), float(self.far))[1]
 
@@ -123,7 +125,9 @@ def _lens(fov: float, width: int, height: int, pixel_aspect: float, near: float,
 
     cam = Camera(np.zeros(3), np.array([0.0, 1.0, 0.0]), fov=fov, near=near, far=far)
     fx, fy, cx, cy = cam.projection_params(width, height, pixel_aspect)
-    return Projection(fx, fy, cx, cy, near=near, far=far), Frustum.from_projection(fx, fy, cx, cy, width, height, near, far)
+    return Projection(fx, fy, cx, cy, near=near, far=far), Frustum.from_projection(
+        fx, fy, cx, cy, width, height, near, far
+    )
 
 
 @dataclass
@@ -133,7 +137,9 @@ class Frustum:
     planes: np.ndarray
 
     @classmethod
-    def from_projection(cls, fx: float, fy: float, cx: float, cy: float, width: int, height: int, near: float, far: float) -> "Frustum":
+    def from_projection(
+        cls, fx: float, fy: float, cx: float, cy: float, width: int, height: int, near: float, far: float
+    ) -> Frustum:
         # Screen edge x = 0 ⇔ x/z = -cx/fx: the plane fx·x + cx·z ≥ 0 keeps the right side.
         planes = [
             (fx, 0.0, cx, 0.0),

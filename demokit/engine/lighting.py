@@ -33,7 +33,7 @@ class LightSet:
     cos_fall: np.ndarray
 
     @classmethod
-    def from_lights(cls, lights: list[model.Light], ambient) -> "LightSet":
+    def from_lights(cls, lights: list[model.Light], ambient) -> LightSet:
         k = len(lights)
         pos, axis = np.zeros((k, 3)), np.zeros((k, 3))
         strength, cos_hot, cos_fall = np.zeros(k), np.full(k, -2.0), np.full(k, -2.0)
@@ -49,7 +49,7 @@ class LightSet:
                     cos_hot[i], cos_fall[i] = math.cos(math.radians(hot / 2)), math.cos(math.radians(fall / 2))
         return cls(float(np.mean(ambient)), pos, strength, axis, cos_hot, cos_fall)
 
-    def moved(self, pose: Pose) -> "LightSet":
+    def moved(self, pose: Pose) -> LightSet:
         """The same lights seen through ``pose`` (e.g. world → object space).
         Cone angles are exact only for similarity poses, which is where this is used."""
         axis = self.axis @ pose.matrix.T
@@ -86,7 +86,7 @@ class Surface:
     p_sq: np.ndarray
 
     @classmethod
-    def of(cls, points: np.ndarray, normals: np.ndarray) -> "Surface":
+    def of(cls, points: np.ndarray, normals: np.ndarray) -> Surface:
         points = np.ascontiguousarray(points, dtype=np.float64)
         normals = np.ascontiguousarray(normals, dtype=np.float64)
         return cls(points, normals, np.einsum("ij,ij->i", normals, points), np.einsum("ij,ij->i", points, points))
@@ -130,7 +130,14 @@ def env_uv(camera_normals: np.ndarray, size: int = 256) -> np.ndarray:
     return uv
 
 
-def phong_light(light_cam: np.ndarray, centre_cam: np.ndarray, ambient: float = 0.1, diffuse: float = 0.8, specular: float = 0.6, shininess: float = 24.0):
+def phong_light(
+    light_cam: np.ndarray,
+    centre_cam: np.ndarray,
+    ambient: float = 0.1,
+    diffuse: float = 0.8,
+    specular: float = 0.6,
+    shininess: float = 24.0,
+):
     """The raster's :class:`PhongLight` for one light seen from an object's centre, all in
     camera space: unit direction towards the light and the half vector towards the eye."""
     from demokit.raster import PhongLight

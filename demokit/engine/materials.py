@@ -30,7 +30,16 @@ TEXTURED_MODES = ("texture_affine", "texture_persp", "texture_gouraud", "envmap"
 SHADED_MODES = ("flat", "gouraud", "texture_gouraud", "phong", "phong_env")
 
 #: Material colours when no texture says otherwise: distinct, mid-bright hues.
-DEFAULT_COLOURS = [(200, 200, 210), (220, 120, 60), (90, 160, 220), (120, 200, 90), (220, 200, 80), (190, 100, 200), (80, 200, 190), (230, 110, 140)]
+DEFAULT_COLOURS = [
+    (200, 200, 210),
+    (220, 120, 60),
+    (90, 160, 220),
+    (120, 200, 90),
+    (220, 200, 80),
+    (190, 100, 200),
+    (80, 200, 190),
+    (230, 110, 140),
+]
 
 Texture = tuple[np.ndarray, np.ndarray]  # (256, 256) uint8 pixels indexed [v, u], (256, 3) palette
 
@@ -71,7 +80,9 @@ def uses_textures(shading: str, have_textures: bool) -> bool:
     return shading in TEXTURED_MODES or (have_textures and shading in ("phong", "phong_env"))
 
 
-def match_textures(materials: list[str], named: dict[str, Path], unnamed: list[Path]) -> tuple[dict[str, Path], Path | None]:
+def match_textures(
+    materials: list[str], named: dict[str, Path], unnamed: list[Path]
+) -> tuple[dict[str, Path], Path | None]:
     """Map images to materials: ``MATERIAL=IMAGE`` pairs first; an unnamed image goes to
     the materials one of whose words starts with (or begins) its file stem's letters
     (``SAND.BMP`` → "SAND TEXTURE", ``METAL7.BMP`` → "BRUSHED METAL"); an unnamed image
@@ -83,7 +94,13 @@ def match_textures(materials: list[str], named: dict[str, Path], unnamed: list[P
     default = None
     for path in unnamed:
         stem = re.sub(r"[^A-Z]", "", path.stem.upper())
-        hits = [m for m in materials if m not in out and len(stem) >= 3 and any(w.startswith(stem[:5]) or stem.startswith(w) for w in re.findall(r"[A-Z]{3,}", m.upper()))]
+        hits = [
+            m
+            for m in materials
+            if m not in out
+            and len(stem) >= 3
+            and any(w.startswith(stem[:5]) or stem.startswith(w) for w in re.findall(r"[A-Z]{3,}", m.upper()))
+        ]
         for m in hits:
             out[m] = path
         if not hits:

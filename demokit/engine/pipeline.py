@@ -59,7 +59,7 @@ class PreparedMesh:
     v_up: bool = True
 
     @classmethod
-    def from_mesh(cls, mesh: model.Mesh, v_up: bool = True) -> "PreparedMesh":
+    def from_mesh(cls, mesh: model.Mesh, v_up: bool = True) -> PreparedMesh:
         faces0 = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
         verts0 = np.asarray(mesh.vertices, dtype=np.float64).reshape(-1, 3)
         split = smooth_normals(verts0, faces0, mesh.smoothing)
@@ -71,11 +71,23 @@ class PreparedMesh:
         centre, radius = _bounding_sphere(verts0)
         centroids = verts0[faces0].mean(axis=1) if len(faces0) else np.zeros((0, 3))
         verts = np.ascontiguousarray(verts0[split.source])
-        return cls(mesh, split.source, verts, split.normals, split.faces, lighting.Surface.of(verts, split.normals),
-                   lighting.Surface.of(centroids, fn), face_planes(verts0, faces0, fn), uv,
-                   _batches(mesh, split.faces), centre, radius, v_up)
+        return cls(
+            mesh,
+            split.source,
+            verts,
+            split.normals,
+            split.faces,
+            lighting.Surface.of(verts, split.normals),
+            lighting.Surface.of(centroids, fn),
+            face_planes(verts0, faces0, fn),
+            uv,
+            _batches(mesh, split.faces),
+            centre,
+            radius,
+            v_up,
+        )
 
-    def with_vertices(self, vertices: np.ndarray) -> "PreparedMesh":
+    def with_vertices(self, vertices: np.ndarray) -> PreparedMesh:
         """The same mesh with new vertex positions (a morph): normals and planes redone."""
         return PreparedMesh.from_mesh(replace(self.mesh, vertices=vertices), self.v_up)
 
@@ -111,9 +123,11 @@ class View:
     frustum: Frustum
 
     @classmethod
-    def of(cls, camera: Camera, width: int, height: int, pixel_aspect: float = 1.0) -> "View":
+    def of(cls, camera: Camera, width: int, height: int, pixel_aspect: float = 1.0) -> View:
         r, t = camera.world_to_camera()
-        return cls(camera, r, t, camera.projection(width, height, pixel_aspect), camera.frustum(width, height, pixel_aspect))
+        return cls(
+            camera, r, t, camera.projection(width, height, pixel_aspect), camera.frustum(width, height, pixel_aspect)
+        )
 
 
 def draw_object(
@@ -218,7 +232,16 @@ def highlight_map(light, levels: int, size: int = 256) -> np.ndarray:
     """A (size, size) uint8 map of shade levels over camera-space normals (the sphere map
     :func:`lighting.env_uv` indexes): ambient + diffuse + specular for ``light``.
     Cached by the light's quantised directions: a still light costs nothing per frame."""
-    key = (tuple(np.round(light.direction, 2)), tuple(np.round(light.half, 2)), light.ambient, light.diffuse, light.specular, light.shininess, levels, size)
+    key = (
+        tuple(np.round(light.direction, 2)),
+        tuple(np.round(light.half, 2)),
+        light.ambient,
+        light.diffuse,
+        light.specular,
+        light.shininess,
+        levels,
+        size,
+    )
     hit = _HIGHLIGHT_CACHE.get(key)
     if hit is not None:
         return hit

@@ -96,7 +96,10 @@ class Playback:
         for line in [*frame.transforms, *frame.morphs]:
             k = seen.get(line.name, 0)
             seen[line.name] = k + 1
-            out[line.name, k] = (Pose.from_transform(line, self.transpose_1998), line if isinstance(line, model.Morph) else None)
+            out[line.name, k] = (
+                Pose.from_transform(line, self.transpose_1998),
+                line if isinstance(line, model.Morph) else None,
+            )
         return out
 
     def _rest_poses(self) -> dict[str, Pose]:
@@ -144,7 +147,9 @@ class Playback:
         out.lights = self._lights(self._frames[a], self._frames[b], s, out.lights)
         vpa, vpb = self._frames[a].viewport, self._frames[b].viewport
         if vpa is not None:
-            out.camera = _lerp_camera(viewport_camera(vpa), viewport_camera(vpb) if vpb is not None and vpb.kind == vpa.kind else None, s)
+            out.camera = _lerp_camera(
+                viewport_camera(vpa), viewport_camera(vpb) if vpb is not None and vpb.kind == vpa.kind else None, s
+            )
         return out
 
     def _morph_vertices(self, ma: model.Morph | None, mb: model.Morph | None, s: float) -> np.ndarray | None:
@@ -178,7 +183,14 @@ class Playback:
 
 
 def _copy_light(l: model.Light) -> model.Light:
-    return model.Light(l.name, np.asarray(l.position, float), np.asarray(l.colour, float), None if l.target is None else np.asarray(l.target, float), l.hotspot, l.falloff)
+    return model.Light(
+        l.name,
+        np.asarray(l.position, float),
+        np.asarray(l.colour, float),
+        None if l.target is None else np.asarray(l.target, float),
+        l.hotspot,
+        l.falloff,
+    )
 
 
 def _lerp(a, b, s):
@@ -201,4 +213,10 @@ def _lerp_light(a: model.Light, b: model.Light | None, s: float) -> model.Light:
 def _lerp_camera(a: Camera, b: Camera | None, s: float) -> Camera:
     if b is None or s == 0:
         return a
-    return Camera(_lerp(a.position, b.position, s), _lerp(a.target, b.target, s), _lerp(a.roll, b.roll, s), _lerp(a.fov, b.fov, s), near=a.near)
+    return Camera(
+        _lerp(a.position, b.position, s),
+        _lerp(a.target, b.target, s),
+        _lerp(a.roll, b.roll, s),
+        _lerp(a.fov, b.fov, s),
+        near=a.near,
+    )

@@ -132,4 +132,6 @@ def render_mesh(
     prepared = mesh if isinstance(mesh, PreparedMesh) else PreparedMesh.from_mesh(mesh)
     light_list = lights or [model.Light("headlight", np.asarray(camera.position, dtype=np.float64))]
     view = View.of(camera, fb.width, fb.height, pixel_aspect)
-    return draw_object(fb, prepared, pose, view, shading, materials, lighting.LightSet.from_lights(light_list, ambient), phong)
+    return draw_object(
+        fb, prepared, pose, view, shading, materials, lighting.LightSet.from_lights(light_list, ambient), phong
+    )

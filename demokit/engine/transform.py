@@ -24,11 +24,11 @@ class Pose:
     translation: np.ndarray
 
     @classmethod
-    def identity(cls) -> "Pose":
+    def identity(cls) -> Pose:
         return cls(np.eye(3), np.zeros(3))
 
     @classmethod
-    def from_transform(cls, tr: model.Transform | model.Morph, transpose_1998: bool = False) -> "Pose":
+    def from_transform(cls, tr: model.Transform | model.Morph, transpose_1998: bool = False) -> Pose:
         """The pose a VUE line describes. ``transpose_1998`` reproduces the 1998 engine,
         which applied the 3×3 block transposed (animated rotations ran backwards)."""
         r = np.asarray(tr.rotation, dtype=np.float64)
@@ -38,11 +38,11 @@ class Pose:
         """Map (N, 3) points."""
         return points @ self.matrix.T + self.translation
 
-    def then(self, other: "Pose") -> "Pose":
+    def then(self, other: Pose) -> Pose:
         """This pose followed by ``other`` (``other ∘ self``)."""
         return Pose(other.matrix @ self.matrix, other.matrix @ self.translation + other.translation)
 
-    def inverse(self) -> "Pose":
+    def inverse(self) -> Pose:
         inv = np.linalg.inv(self.matrix)
         return Pose(inv, -inv @ self.translation)
 

@@ -7,8 +7,8 @@ and attributes any InputError to the path, so errors print as ``file:line:col: m
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -25,8 +25,24 @@ from demokit.formats.vue import parse_vue
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".gif", ".tga", ".pcx", ".tif", ".tiff", ".webp", ".lbm", ".ppm", ".pgm")
 
 __all__ = [
-    "Camera", "IMAGE_SUFFIXES", "Light", "Mesh", "Morph", "Scene", "Transform", "Viewport", "Vue", "VueFrame",
-    "load", "load_scene", "load_texture", "load_vue", "parse_3d", "parse_asc", "parse_bmp", "parse_vue",
+    "Camera",
+    "IMAGE_SUFFIXES",
+    "Light",
+    "Mesh",
+    "Morph",
+    "Scene",
+    "Transform",
+    "Viewport",
+    "Vue",
+    "VueFrame",
+    "load",
+    "load_scene",
+    "load_texture",
+    "load_vue",
+    "parse_3d",
+    "parse_asc",
+    "parse_bmp",
+    "parse_vue",
 ]
 
 
@@ -83,5 +99,8 @@ def load(path: str | Path) -> Scene | Vue | Mesh | tuple[np.ndarray, np.ndarray]
         return _parse(path, parse_bmp)
     if suffix in IMAGE_SUFFIXES:
         return load_texture(path)
-    raise InputError(f"unknown file type {path.suffix or '(no suffix)'!r}: expected .asc, .vue, .3d, .bmp or an "
-                     f"image ({', '.join(IMAGE_SUFFIXES)})", file=path)
+    raise InputError(
+        f"unknown file type {path.suffix or '(no suffix)'!r}: expected .asc, .vue, .3d, .bmp or an "
+        f"image ({', '.join(IMAGE_SUFFIXES)})",
+        file=path,
+    )

@@ -9,8 +9,8 @@ one; the vertex and face lists between them are read in bulk by :mod:`asc_lists`
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -213,8 +213,9 @@ class _Parser:
             stray = region.first_stray()
             if stray is not None:
                 line, text = stray
-                raise InputError(f"{text.split()[0]} line outside a vertex or face list: {text.strip()[:40]!r}",
-                                 line=line, column=1)
+                raise InputError(
+                    f"{text.split()[0]} line outside a vertex or face list: {text.strip()[:40]!r}", line=line, column=1
+                )
 
     # -- closing an object ----------------------------------------------------------
     def _close(self, line: int, at_end: bool) -> None:
@@ -222,8 +223,11 @@ class _Parser:
         where = "the file ends (truncated file?)" if at_end else "the next object starts"
         if self.name is not None:
             name, name_line = self.name
-            raise InputError(f'object "{name}" has no Tri-mesh, Direct light or Camera line; {where}',
-                             line=line if at_end else name_line, column=1)
+            raise InputError(
+                f'object "{name}" has no Tri-mesh, Direct light or Camera line; {where}',
+                line=line if at_end else name_line,
+                column=1,
+            )
         block, self.block = self.block, None
         if isinstance(block, _MeshBuild):
             self.scene.meshes.append(self._finish_mesh(block, where, line))
@@ -233,10 +237,22 @@ class _Parser:
             spot = {"target", "hotspot", "falloff"}
             if spot & v.keys() and not spot <= v.keys():
                 missing = ", ".join(sorted(spot - v.keys()))
-                raise InputError(f'spotlight "{block.name}" needs Spotlight to:, Hotspot size: and Falloff size:; '
-                                 f"{where} without {missing}", line=line, column=1)
-            self.scene.lights.append(Light(block.name, v["position"], v.get("colour", np.ones(3)),
-                                           v.get("target"), v.get("hotspot"), v.get("falloff")))
+                raise InputError(
+                    f'spotlight "{block.name}" needs Spotlight to:, Hotspot size: and Falloff size:; '
+                    f"{where} without {missing}",
+                    line=line,
+                    column=1,
+                )
+            self.scene.lights.append(
+                Light(
+                    block.name,
+                    v["position"],
+                    v.get("colour", np.ones(3)),
+                    v.get("target"),
+                    v.get("hotspot"),
+                    v.get("falloff"),
+                )
+            )
         elif isinstance(block, _CameraBuild):
             self._require(block, ("position", "target"), where, line)
             v = block.values
@@ -278,6 +294,11 @@ _HEADS: list[tuple[re.Pattern[str], Callable]] = [
     (_prefix(r"light[ \t]+colou?r[ \t]*:"), _Parser._light_colour),
     (_prefix(r"ambient[ \t]+light[ \t]+colou?r[ \t]*:"), _Parser._ambient),
     (_prefix(r"solid[ \t]+background[ \t]+colou?r[ \t]*:"), _Parser._background),
-    (_prefix(r"(?:background[ \t]+(?:image|dimmed|fogged)|gradient[ \t]+(?:top|middle|bottom)|fog\b|dcue\b"
-             r"|layered[ \t]+fog|distance[ \t]+cue|depth[ \t]+cue)"), _Parser._ignored),
+    (
+        _prefix(
+            r"(?:background[ \t]+(?:image|dimmed|fogged)|gradient[ \t]+(?:top|middle|bottom)|fog\b|dcue\b"
+            r"|layered[ \t]+fog|distance[ \t]+cue|depth[ \t]+cue)"
+        ),
+        _Parser._ignored,
+    ),
 ]

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import itertools
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -84,35 +84,49 @@ class Region:
             for row, m in enumerate(_CONTENT.finditer(self.text)):
                 if not pattern.fullmatch(m.group()):
                     explain(row, m.group(), line_at(self.text, m.start(), self.line0)[0])
-                    raise InputError(f"unreadable line {m.group().strip()[:40]!r}",
-                                     line=line_at(self.text, m.start(), self.line0)[0], column=1)
+                    raise InputError(
+                        f"unreadable line {m.group().strip()[:40]!r}",
+                        line=line_at(self.text, m.start(), self.line0)[0],
+                        column=1,
+                    )
         return rows
 
-    def check_count(self, found: int, expected: int, what: str, name: str, header_line: int,
-                    rows: np.ndarray | None = None) -> None:
+    def check_count(
+        self, found: int, expected: int, what: str, name: str, header_line: int, rows: np.ndarray | None = None
+    ) -> None:
         if found > expected:
             line, _ = self.content(expected if rows is None else int(rows[expected]))
-            raise InputError(f'object "{name}" has more {what} than the {expected} its Tri-mesh line '
-                             f"(line {header_line}) says", line=line, column=1)
+            raise InputError(
+                f'object "{name}" has more {what} than the {expected} its Tri-mesh line (line {header_line}) says',
+                line=line,
+                column=1,
+            )
         if found < expected and self.at_end:
-            raise InputError(f'the file ends after {found} of the {expected} {what} of object "{name}" '
-                             "(truncated file?)", line=self.end_line())
+            raise InputError(
+                f'the file ends after {found} of the {expected} {what} of object "{name}" (truncated file?)',
+                line=self.end_line(),
+            )
         if found < expected:
-            raise InputError(f'object "{name}" has {found} {what}, its Tri-mesh line (line {header_line}) says '
-                             f"{expected}; the list ends at {self.next_head.strip()[:40]!r}", line=self.end_line(),
-                             column=1)
+            raise InputError(
+                f'object "{name}" has {found} {what}, its Tri-mesh line (line {header_line}) says '
+                f"{expected}; the list ends at {self.next_head.strip()[:40]!r}",
+                line=self.end_line(),
+                column=1,
+            )
 
     def check_numbering(self, numbers: np.ndarray, what: str, name: str, rows: np.ndarray | None = None) -> None:
         wrong = np.flatnonzero(numbers != np.arange(numbers.size))
         if wrong.size:
             i = int(wrong[0])
             line, _ = self.content(i if rows is None else int(rows[i]))
-            raise InputError(f'{what} {numbers[i]} of object "{name}" is out of order: expected {what} {i}',
-                             line=line, column=1)
+            raise InputError(
+                f'{what} {numbers[i]} of object "{name}" is out of order: expected {what} {i}', line=line, column=1
+            )
 
 
-def parse_vertices(region: Region, name: str, nv: int, mapped: bool, header_line: int
-                   ) -> tuple[np.ndarray, np.ndarray | None]:
+def parse_vertices(
+    region: Region, name: str, nv: int, mapped: bool, header_line: int
+) -> tuple[np.ndarray, np.ndarray | None]:
     """(vertices (nv, 3), uv (nv, 2) or None) of one vertex list."""
     rows = region.match_all(_VERTEX, lambda row, text, line: _explain_vertex(name, nv, mapped, row, text, line))
     region.check_count(len(rows), nv, "vertices", name, header_line)
@@ -124,8 +138,9 @@ def parse_vertices(region: Region, name: str, nv: int, mapped: bool, header_line
     if not has_uv.all() and (mapped or has_uv.any()):
         row = int(np.flatnonzero(~has_uv)[0])
         line, text = region.content(row)
-        raise InputError(f'vertex {row} of mapped object "{name}" has no U: V:', line=line,
-                         column=len(text.rstrip()) + 1)
+        raise InputError(
+            f'vertex {row} of mapped object "{name}" has no U: V:', line=line, column=len(text.rstrip()) + 1
+        )
     uv = arr[:, 4:6].astype(np.float64) if has_uv.all() else None
     return arr[:, 1:4].astype(np.float64), uv
 
@@ -177,8 +192,12 @@ def _index_error(region: Region, name: str, nv: int, face: int, corners: np.ndar
     corner = int(np.flatnonzero(corners >= nv)[0])
     key = ABC[corner]
     m = re.search(rf"\b{key}[ \t]*:[ \t]*", text, re.IGNORECASE)
-    raise InputError(f'face {face} of object "{name}": {key}:{corners[corner]} is out of range, the object has '
-                     f"{nv} vertices (0..{nv - 1})", line=line, column=m.end() + 1)
+    raise InputError(
+        f'face {face} of object "{name}": {key}:{corners[corner]} is out of range, the object has '
+        f"{nv} vertices (0..{nv - 1})",
+        line=line,
+        column=m.end() + 1,
+    )
 
 
 def _smoothing_mask(region: Region, groups: str, row: int, name: str) -> int:
@@ -187,8 +206,11 @@ def _smoothing_mask(region: Region, groups: str, row: int, name: str) -> int:
     for g in re.findall(r"\d+", groups):
         if not 1 <= int(g) <= 32:
             line, text = region.content(row)
-            raise InputError(f'Smoothing group {g} in object "{name}" is out of range: groups are 1..32',
-                             line=line, column=text.index(g, text.index(":")) + 1)
+            raise InputError(
+                f'Smoothing group {g} in object "{name}" is out of range: groups are 1..32',
+                line=line,
+                column=text.index(g, text.index(":")) + 1,
+            )
         mask |= 1 << (int(g) - 1)
     return mask
 
@@ -196,8 +218,11 @@ def _smoothing_mask(region: Region, groups: str, row: int, name: str) -> int:
 def _explain_vertex(name: str, nv: int, mapped: bool, row: int, text: str, line: int) -> None:
     m = _VERTEX_LABEL.match(text)
     if m is None:
-        raise InputError(f'{text.split()[0]} line inside the vertex list of object "{name}" (after {row} of {nv} '
-                         "vertices)", line=line, column=1)
+        raise InputError(
+            f'{text.split()[0]} line inside the vertex list of object "{name}" (after {row} of {nv} vertices)',
+            line=line,
+            column=1,
+        )
     what = f'Vertex {m.group(1)} of "{name}"'
     has_uv = mapped or re.search(r"\bU[ \t]*:", text, re.IGNORECASE)
     _, end = keyed_numbers(text, line, m.end(), XYZ + UV if has_uv else XYZ, what)
@@ -209,8 +234,9 @@ def _explain_face(name: str, text: str, line: int) -> None:
     if low.startswith("material"):
         raise InputError(f'expected Material:"NAME", got {text.strip()[:40]!r}', line=line, column=1)
     if low.startswith("smoothing"):
-        raise InputError(f"expected Smoothing: followed by group numbers 1..32, got {text.strip()[:40]!r}",
-                         line=line, column=1)
+        raise InputError(
+            f"expected Smoothing: followed by group numbers 1..32, got {text.strip()[:40]!r}", line=line, column=1
+        )
     m = _FACE_LABEL.match(text)
     if m is None:
         raise InputError(f'{text.split()[0]} line inside the face list of object "{name}"', line=line, column=1)

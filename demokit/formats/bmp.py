@@ -33,8 +33,10 @@ def parse_bmp(data: bytes) -> tuple[np.ndarray, np.ndarray]:
     stride = (width + 3) & ~3  # rows are padded to 4 bytes
     size = stride * height
     if pixel_offset + size > len(data):
-        raise InputError(f"truncated BMP: {width}x{height} pixels need {size} bytes from offset {pixel_offset}, "
-                         f"the file has {max(0, len(data) - pixel_offset)}")
+        raise InputError(
+            f"truncated BMP: {width}x{height} pixels need {size} bytes from offset {pixel_offset}, "
+            f"the file has {max(0, len(data) - pixel_offset)}"
+        )
     rows = np.frombuffer(data, np.uint8, size, pixel_offset).reshape(height, stride)[:, :width]
     pixels = rows if top_down else rows[::-1]
     return np.ascontiguousarray(pixels), palette
@@ -42,8 +44,11 @@ def parse_bmp(data: bytes) -> tuple[np.ndarray, np.ndarray]:
 
 def _header(data: bytes) -> tuple[int, int, bool, int, np.ndarray]:
     if len(data) < _FILE_HEADER + 4 or data[:2] != b"BM":
-        raise InputError(f"not a BMP file: expected 'BM' at offset 0, got {data[:2]!r}"
-                         if len(data) >= 2 else f"not a BMP file: only {len(data)} bytes")
+        raise InputError(
+            f"not a BMP file: expected 'BM' at offset 0, got {data[:2]!r}"
+            if len(data) >= 2
+            else f"not a BMP file: only {len(data)} bytes"
+        )
     pixel_offset = struct.unpack_from("<I", data, 10)[0]
     dib = struct.unpack_from("<I", data, _FILE_HEADER)[0]
     if dib == 12:
@@ -53,16 +58,20 @@ def _header(data: bytes) -> tuple[int, int, bool, int, np.ndarray]:
         compression, colours, entry = 0, 0, 3
     elif dib in (40, 52, 56, 108, 124):
         if len(data) < _FILE_HEADER + 40:
-            raise InputError(f"truncated BMP: header at offset {_FILE_HEADER} needs {dib} bytes, "
-                             f"the file has {len(data) - _FILE_HEADER}")
+            raise InputError(
+                f"truncated BMP: header at offset {_FILE_HEADER} needs {dib} bytes, "
+                f"the file has {len(data) - _FILE_HEADER}"
+            )
         width, height, planes, bpp, compression = struct.unpack_from("<iiHHI", data, _FILE_HEADER + 4)
         colours = struct.unpack_from("<I", data, _FILE_HEADER + 32)[0]
         entry = 4
     else:
         raise InputError(f"unsupported BMP header size {dib} at offset {_FILE_HEADER} (expected 12, 40, 108 or 124)")
     if bpp != 8:
-        raise InputError(f"BMP has {bpp} bits per pixel (header offset 28); only 8-bit palettised BMP is read "
-                         "directly: use load_texture to quantise it")
+        raise InputError(
+            f"BMP has {bpp} bits per pixel (header offset 28); only 8-bit palettised BMP is read "
+            "directly: use load_texture to quantise it"
+        )
     if compression != 0:
         name = _COMPRESSION.get(compression, str(compression))
         raise InputError(f"BMP compression {name} (header offset 30) is not supported: save it uncompressed")
@@ -78,8 +87,10 @@ def _header(data: bytes) -> tuple[int, int, bool, int, np.ndarray]:
     if end > len(data):
         raise InputError(f"truncated BMP: palette at offset {palette_offset} needs {colours * entry} bytes")
     if pixel_offset < end:
-        raise InputError(f"bad BMP: pixel data offset {pixel_offset} (offset 10) points into the header or palette, "
-                         f"which end at {end}")
+        raise InputError(
+            f"bad BMP: pixel data offset {pixel_offset} (offset 10) points into the header or palette, "
+            f"which end at {end}"
+        )
     bgr = np.frombuffer(data, np.uint8, colours * entry, palette_offset).reshape(colours, entry)[:, 2::-1]
     palette = np.zeros((256, 3), np.uint8)
     palette[:colours] = bgr

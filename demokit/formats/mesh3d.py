@@ -30,10 +30,13 @@ def parse_3d(text: str, name: str = "mesh") -> Mesh:
     header_line, header = lines[0]
     tokens = header.split()
     if len(tokens) != 2:
-        raise InputError(f"expected 'vertices faces' (two whole numbers), got {header.strip()!r}", line=header_line,
-                         column=1)
-    nv, nf = (int(number(t, what, header_line, header.index(t) + 1, integer=True))
-              for t, what in zip(tokens, ("vertex count", "face count")))
+        raise InputError(
+            f"expected 'vertices faces' (two whole numbers), got {header.strip()!r}", line=header_line, column=1
+        )
+    nv, nf = (
+        int(number(t, what, header_line, header.index(t) + 1, integer=True))
+        for t, what in zip(tokens, ("vertex count", "face count"))
+    )
     if nv < 0 or nf < 0:
         raise InputError(f"counts must not be negative, got {nv} {nf}", line=header_line, column=1)
     sections = (("vertex", 1, nv), ("uv", 1 + nv, nv), ("face", 1 + 2 * nv, nf))
@@ -41,11 +44,17 @@ def parse_3d(text: str, name: str = "mesh") -> Mesh:
     if len(lines) < expected:
         last_line = lines[-1][0]
         kind = next(k for k, start, n in sections if len(lines) < start + n)
-        raise InputError(f"the file ends after {len(lines)} of {expected} lines, in the {kind} list "
-                         f"({nv} vertices, {nf} faces; truncated file?)", line=last_line)
+        raise InputError(
+            f"the file ends after {len(lines)} of {expected} lines, in the {kind} list "
+            f"({nv} vertices, {nf} faces; truncated file?)",
+            line=last_line,
+        )
     if len(lines) > expected:
-        raise InputError(f"unexpected line after the {nf} faces: {lines[expected][1].strip()[:40]!r}",
-                         line=lines[expected][0], column=1)
+        raise InputError(
+            f"unexpected line after the {nf} faces: {lines[expected][1].strip()[:40]!r}",
+            line=lines[expected][0],
+            column=1,
+        )
     arrays = {kind: _section(lines[start : start + n], kind) for kind, start, n in sections}
     # The 1998 engine wound faces clockwise; Mesh follows 3D Studio (A→B→C counter-clockwise
     # seen from outside), so b and c swap: LUDWIG.3D then equals derived/LUDWIG.ASC face for face.
@@ -53,8 +62,12 @@ def parse_3d(text: str, name: str = "mesh") -> Mesh:
     bad = np.flatnonzero((faces < 0).any(axis=1) | (faces >= nv).any(axis=1))
     if bad.size:
         line, text_ = lines[1 + 2 * nv + int(bad[0])]
-        raise InputError(f"face {int(bad[0])}: vertex index out of range, the mesh has {nv} vertices "
-                         f"(0..{nv - 1}): {text_.strip()!r}", line=line, column=1)
+        raise InputError(
+            f"face {int(bad[0])}: vertex index out of range, the mesh has {nv} vertices "
+            f"(0..{nv - 1}): {text_.strip()!r}",
+            line=line,
+            column=1,
+        )
     ids, face_material = np.unique(arrays["face"][:, 3], return_inverse=True)
     return Mesh(
         name,
@@ -84,5 +97,8 @@ def _explain(line: int, text: str, kind: str, count: int) -> None:
     tokens = [(m.group(), m.start() + 1) for m in re.finditer(r"\S+", text)]
     for i, (token, column) in enumerate(tokens[:count]):
         number(token, f"{kind} line '{_LABEL[kind]}', value {i + 1}", line, column, integer=kind == "face")
-    raise InputError(f"{kind} line: expected {count} numbers '{_LABEL[kind]}', got {len(tokens)}: {text.strip()!r}",
-                     line=line, column=tokens[count][1] if len(tokens) > count else len(text.rstrip()) + 1)
+    raise InputError(
+        f"{kind} line: expected {count} numbers '{_LABEL[kind]}', got {len(tokens)}: {text.strip()!r}",
+        line=line,
+        column=tokens[count][1] if len(tokens) > count else len(text.rstrip()) + 1,
+    )

@@ -80,8 +80,11 @@ class _Parser:
             return
         shape = _SHAPES.get(keyword)
         if shape is None:
-            raise InputError(f"unknown command {keyword!r}: expected one of {_COMMANDS}", line=line,
-                             column=len(text) - len(text.lstrip()) + 1)
+            raise InputError(
+                f"unknown command {keyword!r}: expected one of {_COMMANDS}",
+                line=line,
+                column=len(text) - len(text.lstrip()) + 1,
+            )
         if m is None or (m.group(2) is not None) != shape.named:
             _explain(text, line, keyword, shape)
         tokens = m.group(3).split()
@@ -89,8 +92,11 @@ class _Parser:
             too_many = len(tokens) > shape.most
             column = _column_of_number(text, m.start(3), shape.most) if too_many else len(text.rstrip()) + 1
             label = f'{keyword} "{m.group(2)}"' if shape.named else keyword
-            raise InputError(f"{label} takes {shape.numbers}, got {len(tokens)} number{'s' * (len(tokens) != 1)}",
-                             line=line, column=column)
+            raise InputError(
+                f"{label} takes {shape.numbers}, got {len(tokens)} number{'s' * (len(tokens) != 1)}",
+                line=line,
+                column=column,
+            )
         values = [float(t) for t in tokens]
         if keyword == "version":
             self._version(values[0], tokens[0], line)
@@ -115,8 +121,11 @@ class _Parser:
             return
         if frame.viewport is None:
             where = "the file ends (truncated file?)" if at_end else "the next frame starts"
-            raise InputError(f"frame {frame.number} (line {self.frame_line}) has no viewport line (camera, user, "
-                             f"top, bottom, left, right, front or back); {where}", line=line)
+            raise InputError(
+                f"frame {frame.number} (line {self.frame_line}) has no viewport line (camera, user, "
+                f"top, bottom, left, right, front or back); {where}",
+                line=line,
+            )
         self.vue.frames.append(frame)
         self.frame = None
 
@@ -125,8 +134,12 @@ class _Parser:
         if frame is None:
             raise InputError(f"{keyword} before the first frame line", line=line, column=1)
         if frame.viewport is not None:
-            raise InputError(f"{keyword} after the viewport line that ended frame {frame.number} (line "
-                             f"{self.viewport_line}); expected frame", line=line, column=1)
+            raise InputError(
+                f"{keyword} after the viewport line that ended frame {frame.number} (line "
+                f"{self.viewport_line}); expected frame",
+                line=line,
+                column=1,
+            )
         return frame
 
     def _command(self, keyword: str, name: str | None, v: list[float], line: int) -> None:
@@ -147,21 +160,32 @@ class _Parser:
         name = _quoted(tokens, 1, text, line, "morph")
         count = _token_number(tokens, 2, text, line, "morph target count k")
         if count != int(count) or count < 0:
-            raise InputError(f"morph target count must be a whole number 0 or more, got {tokens[2][0]}",
-                             line=line, column=tokens[2][1])
+            raise InputError(
+                f"morph target count must be a whole number 0 or more, got {tokens[2][0]}",
+                line=line,
+                column=tokens[2][1],
+            )
         targets = []
         for i in range(int(count)):
             at = 3 + 2 * i
-            targets.append((_quoted(tokens, at, text, line, f"morph target {i + 1}"),
-                            _token_number(tokens, at + 1, text, line, f"weight of morph target {i + 1}")))
-        rest = tokens[3 + 2 * int(count):]
+            targets.append(
+                (
+                    _quoted(tokens, at, text, line, f"morph target {i + 1}"),
+                    _token_number(tokens, at + 1, text, line, f"weight of morph target {i + 1}"),
+                )
+            )
+        rest = tokens[3 + 2 * int(count) :]
         if len(rest) != 12:
             column = rest[12][1] if len(rest) > 12 else len(text.rstrip()) + 1
-            raise InputError(f'morph "{name}" takes 12 numbers T1..T12 after its {int(count)} targets, got {len(rest)}',
-                             line=line, column=column)
+            raise InputError(
+                f'morph "{name}" takes 12 numbers T1..T12 after its {int(count)} targets, got {len(rest)}',
+                line=line,
+                column=column,
+            )
         v = [_token_number(rest, i, text, line, f"morph T{i + 1}") for i in range(12)]
-        self._open_frame("morph", line).morphs.append(Morph(name, targets, np.array(v[:9]).reshape(3, 3),
-                                                            np.array(v[9:])))
+        self._open_frame("morph", line).morphs.append(
+            Morph(name, targets, np.array(v[:9]).reshape(3, 3), np.array(v[9:]))
+        )
 
 
 def _viewport(kind: str, v: list[float]) -> Viewport:
@@ -186,8 +210,11 @@ def _column_of_number(text: str, start: int, index: int) -> int:
 
 def _quoted(tokens: list[tuple[str, int]], i: int, text: str, line: int, what: str) -> str:
     if i >= len(tokens):
-        raise InputError(f'{what}: expected a quoted name "NAME", the line ends (truncated file?)', line=line,
-                         column=len(text.rstrip()) + 1)
+        raise InputError(
+            f'{what}: expected a quoted name "NAME", the line ends (truncated file?)',
+            line=line,
+            column=len(text.rstrip()) + 1,
+        )
     token, column = tokens[i]
     if not token.startswith('"'):
         raise InputError(f'{what}: expected a quoted name "NAME", got {token!r}', line=line, column=column)
@@ -198,8 +225,9 @@ def _quoted(tokens: list[tuple[str, int]], i: int, text: str, line: int, what: s
 
 def _token_number(tokens: list[tuple[str, int]], i: int, text: str, line: int, what: str) -> float:
     if i >= len(tokens):
-        raise InputError(f"{what}: expected a number, the line ends (truncated file?)", line=line,
-                         column=len(text.rstrip()) + 1)
+        raise InputError(
+            f"{what}: expected a number, the line ends (truncated file?)", line=line, column=len(text.rstrip()) + 1
+        )
     token, column = tokens[i]
     if not NUM_RE.fullmatch(token):
         raise InputError(f"{what}: expected a number, got {token!r}", line=line, column=column)

@@ -16,8 +16,18 @@ from demokit.formats.model import Mesh
 #: Lathe profiles as (radius, height) points from bottom to top, around the Z axis.
 PROFILES: dict[str, list[tuple[float, float]]] = {
     "vase": [(0.0, -1.0), (0.45, -1.0), (0.6, -0.7), (0.7, -0.2), (0.45, 0.35), (0.28, 0.7), (0.4, 1.0), (0.0, 1.0)],
-    "goblet": [(0.0, -1.0), (0.55, -1.0), (0.5, -0.9), (0.12, -0.8), (0.08, -0.2), (0.18, 0.05),
-               (0.6, 0.3), (0.75, 0.7), (0.78, 1.0), (0.0, 1.0)],
+    "goblet": [
+        (0.0, -1.0),
+        (0.55, -1.0),
+        (0.5, -0.9),
+        (0.12, -0.8),
+        (0.08, -0.2),
+        (0.18, 0.05),
+        (0.6, 0.3),
+        (0.75, 0.7),
+        (0.78, 1.0),
+        (0.0, 1.0),
+    ],
     "spinner": [(0.0, -1.0), (0.3, -0.6), (1.0, 0.0), (0.3, 0.6), (0.0, 1.0)],
     "bell": [(0.0, -1.0), (1.0, -1.0), (0.95, -0.9), (0.55, -0.3), (0.4, 0.6), (0.25, 0.95), (0.0, 1.0)],
 }
@@ -87,8 +97,15 @@ def _tube(name: str, curve: np.ndarray, radius: float, sides: int, uv_repeat: tu
     return _grid_mesh(name, pts, uv_repeat)
 
 
-def torus_knot(p: int = 2, q: int = 3, major: float = 1.0, minor: float = 0.4, tube: float = 0.18,
-               segments: int = 128, sides: int = 12) -> Mesh:
+def torus_knot(
+    p: int = 2,
+    q: int = 3,
+    major: float = 1.0,
+    minor: float = 0.4,
+    tube: float = 0.18,
+    segments: int = 128,
+    sides: int = 12,
+) -> Mesh:
     """The (p, q) torus knot: winds ``p`` times around the Z axis and ``q`` times through the hole."""
     _check(segments=segments, sides=sides)
     if p < 1 or q < 1:
@@ -147,9 +164,14 @@ def box(size: tuple[float, float, float] = (1.0, 1.0, 1.0), name: str = "box") -
         faces += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
     m = len(faces)
     return Mesh(
-        name=name, vertices=np.array(verts, dtype=np.float64), faces=np.array(faces, dtype=np.int32),
-        uv=np.array(uv), materials=[name.upper()], face_material=np.zeros(m, dtype=np.int32),
-        smoothing=np.zeros(m, dtype=np.uint32), edge_visible=np.ones((m, 3), dtype=bool),
+        name=name,
+        vertices=np.array(verts, dtype=np.float64),
+        faces=np.array(faces, dtype=np.int32),
+        uv=np.array(uv),
+        materials=[name.upper()],
+        face_material=np.zeros(m, dtype=np.int32),
+        smoothing=np.zeros(m, dtype=np.uint32),
+        edge_visible=np.ones((m, 3), dtype=bool),
     )
 
 

@@ -106,8 +106,9 @@ def shininess(spot: float) -> float:
     return min(math.log(0.5) / math.log(edge), MAX_SHININESS)
 
 
-def phong_light(direction=(0.0, 0.0, 1.0), spot: float = 0.3, strength: float = 1.0, ambient: float = 0.1,
-                diffuse: float = 0.6):
+def phong_light(
+    direction=(0.0, 0.0, 1.0), spot: float = 0.3, strength: float = 1.0, ambient: float = 0.1, diffuse: float = 0.6
+):
     """The rasterizer's PhongLight for a light ``direction`` in screen terms (x right, y up,
     z towards the viewer), seen by a viewer straight ahead; ``strength`` weights the highlight."""
     from demokit.raster import PhongLight
@@ -119,8 +120,14 @@ def phong_light(direction=(0.0, 0.0, 1.0), spot: float = 0.3, strength: float = 
     return PhongLight(tuple(d), tuple(half), ambient, diffuse, strength, shininess(spot))
 
 
-def phong_map(levels: int = 64, direction=(0.0, 0.0, 1.0), spot: float = 0.3, strength: float = 1.0,
-              ambient: float = 0.1, diffuse: float = 0.6) -> np.ndarray:
+def phong_map(
+    levels: int = 64,
+    direction=(0.0, 0.0, 1.0),
+    spot: float = 0.3,
+    strength: float = 1.0,
+    ambient: float = 0.1,
+    diffuse: float = 0.6,
+) -> np.ndarray:
     """Highlight gradient for ``phong_env``: uint8 shade levels ``0..levels-1`` per normal.
 
     Texel ``[v, u]`` holds ambient + diffuse·(n·l) + strength·(n·h)^k for the normal that

@@ -45,7 +45,9 @@ class Projection:
             raise ValueError(f"projection needs 0 < near < far, got near={self.near}, far={self.far}")
 
     @classmethod
-    def for_screen(cls, width: int, height: int, fov: float = 60.0, near: float = 0.1, far: float = 1e9) -> "Projection":
+    def for_screen(
+        cls, width: int, height: int, fov: float = 60.0, near: float = 0.1, far: float = 1e9
+    ) -> Projection:
         """Square pixels, horizontal field of view ``fov`` degrees, centred on the screen."""
         f = 0.5 * width / np.tan(np.radians(fov) / 2)
         return cls(f, f, width / 2, height / 2, near, far)
@@ -134,8 +136,9 @@ def _face_colors(color, n_tris: int) -> np.ndarray:
     return np.ascontiguousarray(col)
 
 
-def _batch(shading, n_verts, n_tris, color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong,
-           lead=None):
+def _batch(
+    shading, n_verts, n_tris, color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong, lead=None
+):
     """Check a shading's attributes and pack them into one (V, K) array, the columns of
     :func:`batch.attributes` (after ``lead``'s, when given: ``draw_mesh``'s positions)."""
     if shading not in SHADINGS:
@@ -203,13 +206,32 @@ def _raster(fb, xy, inv_z, tris, b: _Batch, ztest, zwrite, cull, span) -> int:
     if int(span) < 1:
         raise ValueError(f"span must be >= 1 pixels, got {span}")
     pixels, zbuf = _target(fb)
-    return int(b.kernel(pixels, zbuf, xy, inv_z, tris, b.colors, b.attr, b.tex, b.env, b.table, b.light, b.spec,
-                        bool(ztest), bool(zwrite), bool(cull), int(span)))
+    return int(
+        b.kernel(
+            pixels,
+            zbuf,
+            xy,
+            inv_z,
+            tris,
+            b.colors,
+            b.attr,
+            b.tex,
+            b.env,
+            b.table,
+            b.light,
+            b.spec,
+            bool(ztest),
+            bool(zwrite),
+            bool(cull),
+            int(span),
+        )
+    )
 
 
 @lru_cache(maxsize=32)
-def _planes(fx: float, fy: float, cx: float, cy: float, near: float, far: float, width: int,
-            height: int) -> tuple[np.ndarray, np.ndarray]:
+def _planes(
+    fx: float, fy: float, cx: float, cy: float, near: float, far: float, width: int, height: int
+) -> tuple[np.ndarray, np.ndarray]:
     """The reject planes (frustum and screen) and clip planes (frustum and guard band) of a
     projection: the same every frame for a still camera lens, so built once."""
     reject = clip.frustum_planes(fx, fy, cx, cy, near, far, 0.0, width, 0.0, height)
@@ -218,8 +240,25 @@ def _planes(fx: float, fy: float, cx: float, cy: float, near: float, far: float,
 
 
 def draw_triangles(
-    fb, xy, inv_z, tris, shading, *, color=0, intensity=None, uv=None, texture=None, shade_table=None,
-    env_uv=None, env_map=None, normals=None, phong=None, ztest=True, zwrite=True, cull=False, span=16,
+    fb,
+    xy,
+    inv_z,
+    tris,
+    shading,
+    *,
+    color=0,
+    intensity=None,
+    uv=None,
+    texture=None,
+    shade_table=None,
+    env_uv=None,
+    env_map=None,
+    normals=None,
+    phong=None,
+    ztest=True,
+    zwrite=True,
+    cull=False,
+    span=16,
 ) -> int:
     """Draw screen-space triangles (``xy`` pixels, y down; ``inv_z`` = 1/z); returns pixels written.
 
@@ -238,23 +277,53 @@ def draw_triangles(
 
 
 def draw_mesh(
-    fb, cam_xyz, tris, shading, proj: Projection, *, color=0, intensity=None, uv=None, texture=None,
-    shade_table=None, env_uv=None, env_map=None, normals=None, phong=None, ztest=True, zwrite=True,
-    cull=True, span=16,
+    fb,
+    cam_xyz,
+    tris,
+    shading,
+    proj: Projection,
+    *,
+    color=0,
+    intensity=None,
+    uv=None,
+    texture=None,
+    shade_table=None,
+    env_uv=None,
+    env_map=None,
+    normals=None,
+    phong=None,
+    ztest=True,
+    zwrite=True,
+    cull=True,
+    span=16,
 ) -> int:
     """Draw camera-space triangles (x right, y up, z forward): reject and clip against the
     frustum in 3D, project with ``proj``, rasterize; returns pixels written."""
     xyz = _array(cam_xyz, "cam_xyz", np.float64, (None, 3))
     n_verts = xyz.shape[0]
     tris = _triangles(tris, n_verts)
-    b = _batch(shading, n_verts, len(tris), color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong,
-               lead=xyz)
+    b = _batch(
+        shading,
+        n_verts,
+        len(tris),
+        color,
+        intensity,
+        uv,
+        texture,
+        shade_table,
+        env_uv,
+        env_map,
+        normals,
+        phong,
+        lead=xyz,
+    )
     if len(tris) == 0:
         return 0
     height, width = fb.pixels.shape
     p = proj
-    reject, band = _planes(float(p.fx), float(p.fy), float(p.cx), float(p.cy), float(p.near), float(p.far), width,
-                           height)
+    reject, band = _planes(
+        float(p.fx), float(p.fy), float(p.cx), float(p.cy), float(p.near), float(p.far), width, height
+    )
     xy, inv_z, b.attr, tris, b.colors = clip.clip_project(b.attr, tris, b.colors, reject, band, p.fx, p.fy, p.cx, p.cy)
     if len(tris) == 0:
         return 0

@@ -130,8 +130,15 @@ def perspective_rows(nr, span, rn, rw, rpu, rpv, rwg, rug, rvg, rub, rvb, ru, rv
 def attributes(mode: int, textured: bool) -> tuple[str, ...]:
     """The per-vertex inputs (``draw_*`` keyword names) a kernel reads, in column order of
     its ``attr`` array; envmap reads its ``env_uv`` where the others read ``uv``."""
-    cols = {GOURAUD: ("intensity",), TEX_AFFINE: ("uv",), TEX_PERSP: ("uv",), TEX_GOURAUD: ("intensity", "uv"),
-            ENVMAP: ("env_uv",), PHONG_ENV: ("env_uv",), PHONG: ("normals",)}.get(mode, ())
+    cols = {
+        GOURAUD: ("intensity",),
+        TEX_AFFINE: ("uv",),
+        TEX_PERSP: ("uv",),
+        TEX_GOURAUD: ("intensity", "uv"),
+        ENVMAP: ("env_uv",),
+        PHONG_ENV: ("env_uv",),
+        PHONG: ("normals",),
+    }.get(mode, ())
     return (("uv",) if textured and mode in (PHONG_ENV, PHONG) else ()) + cols
 
 
@@ -151,16 +158,27 @@ def compiled(mode: int, textured: bool):
         col[name] = at
         at += {"intensity": 1, "uv": 2, "env_uv": 2, "normals": 3}[name]
     cu = col.get("env_uv" if mode == ENVMAP else "uv", 0)
-    return _factory(shaded, fetch, persp, env_level, phong, kind, col.get("intensity", 0), cu,
-                    col.get("env_uv", 0), col.get("normals", 0))
+    return _factory(
+        shaded,
+        fetch,
+        persp,
+        env_level,
+        phong,
+        kind,
+        col.get("intensity", 0),
+        cu,
+        col.get("env_uv", 0),
+        col.get("normals", 0),
+    )
 
 
 def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn):
     """One kernel; the arguments are compile-time constants (see :func:`compiled`)."""
 
     @kernel
-    def raster_batch(pixels, zbuf, xy, inv_z, tris, colors, attr, tex, env, table, light, spec, ztest, zwrite,
-                     cull, span):
+    def raster_batch(
+        pixels, zbuf, xy, inv_z, tris, colors, attr, tex, env, table, light, spec, ztest, zwrite, cull, span
+    ):
         """Draw every triangle of ``tris`` into ``pixels``/``zbuf``; returns pixels written.
 
         ``attr`` (V, K): the columns of :func:`attributes`; ``tex``, ``env``: (256, 256)
@@ -177,7 +195,16 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn):
         levels = table.shape[0]
         top = levels - 0.5
         top_fix = np.int64(top * ONE)
-        lx, ly, lz, hx, hy, hz, amb, dif = light[0], light[1], light[2], light[3], light[4], light[5], light[6], light[7]
+        lx, ly, lz, hx, hy, hz, amb, dif = (
+            light[0],
+            light[1],
+            light[2],
+            light[3],
+            light[4],
+            light[5],
+            light[6],
+            light[7],
+        )
         spec_last = SPEC_STEPS - 1
         span = max(span, 1)
         # 1/k for run lengths k: a multiply instead of a 64-bit divide per run.
@@ -229,8 +256,14 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn):
                 if min(i0, min(i1, i2)) < 0 or max(i0, max(i1, i2)) >= nv:
                     continue
                 fx0, fy0, fx1, fy1, fx2, fy2 = xy[i0, 0], xy[i0, 1], xy[i1, 0], xy[i1, 1], xy[i2, 0], xy[i2, 1]
-                if not (abs(fx0) <= GUARD and abs(fy0) <= GUARD and abs(fx1) <= GUARD and abs(fy1) <= GUARD
-                        and abs(fx2) <= GUARD and abs(fy2) <= GUARD):
+                if not (
+                    abs(fx0) <= GUARD
+                    and abs(fy0) <= GUARD
+                    and abs(fx1) <= GUARD
+                    and abs(fy1) <= GUARD
+                    and abs(fx2) <= GUARD
+                    and abs(fy2) <= GUARD
+                ):
                     continue
                 if not (np.isfinite(inv_z[i0]) and np.isfinite(inv_z[i1]) and np.isfinite(inv_z[i2])):
                     continue
@@ -277,7 +310,9 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn):
                 if shaded:
                     gs = levels - 1
                     ga = attr[i0, ci] * gs + 0.5
-                    ggx, ggy = gradients(ga, attr[i1, ci] * gs + 0.5, attr[i2, ci] * gs + 0.5, ex1, ey1, ex2, ey2, inv_area)
+                    ggx, ggy = gradients(
+                        ga, attr[i1, ci] * gs + 0.5, attr[i2, ci] * gs + 0.5, ex1, ey1, ex2, ey2, inv_area
+                    )
                 ua = ugx = ugy = va = vgx = vgy = 0.0
                 ub = vb = np.int64(0)
                 if fetch:
@@ -286,10 +321,12 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn):
                     k0, k1, k2 = (w0, w1, w2) if persp else (1.0, 1.0, 1.0)
                     ua = (u0 - u0) * k0
                     va = (v0 - v0) * k0
-                    ugx, ugy = gradients(ua, (attr[i1, cu] - u0) * k1, (attr[i2, cu] - u0) * k2, ex1, ey1, ex2, ey2,
-                                         inv_area)
-                    vgx, vgy = gradients(va, (attr[i1, cu + 1] - v0) * k1, (attr[i2, cu + 1] - v0) * k2, ex1, ey1, ex2,
-                                         ey2, inv_area)
+                    ugx, ugy = gradients(
+                        ua, (attr[i1, cu] - u0) * k1, (attr[i2, cu] - u0) * k2, ex1, ey1, ex2, ey2, inv_area
+                    )
+                    vgx, vgy = gradients(
+                        va, (attr[i1, cu + 1] - v0) * k1, (attr[i2, cu + 1] - v0) * k2, ex1, ey1, ex2, ey2, inv_area
+                    )
                     ub = wrap_base(u0)
                     vb = wrap_base(v0)
                 eua = eugx = eugy = eva = evgx = evgy = 0.0
@@ -300,8 +337,9 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn):
                     eua = e0 - e0
                     eva = f0 - f0
                     eugx, eugy = gradients(eua, attr[i1, ce] - e0, attr[i2, ce] - e0, ex1, ey1, ex2, ey2, inv_area)
-                    evgx, evgy = gradients(eva, attr[i1, ce + 1] - f0, attr[i2, ce + 1] - f0, ex1, ey1, ex2, ey2,
-                                           inv_area)
+                    evgx, evgy = gradients(
+                        eva, attr[i1, ce + 1] - f0, attr[i2, ce + 1] - f0, ex1, ey1, ex2, ey2, inv_area
+                    )
                     eub = wrap_base(e0)
                     evb = wrap_base(f0)
                 nxa = nxgx = nxgy = nya = nygx = nygy = nza = nzgx = nzgy = 0.0
@@ -443,8 +481,9 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn):
                         m2 = min(span, n - o2)
                         ue, ve = us, vs
                         if o2 < n:
-                            ue, ve = persp_uv(rw[s], wgx, rpu[s], ugx, rpv[s], vgx, ub, vb,
-                                              o2 + m2 if o2 + m2 < n else o2 + m2 - 1)
+                            ue, ve = persp_uv(
+                                rw[s], wgx, rpu[s], ugx, rpv[s], vgx, ub, vb, o2 + m2 if o2 + m2 < n else o2 + m2 - 1
+                            )
                         x = xa + o
                         xe = xa + o2
                         while x < xe:
