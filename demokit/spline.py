@@ -34,6 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from demokit import quaternion
+
 ArrayLike = float | np.ndarray | list
 
 
@@ -238,92 +240,6 @@ class TcbTrack:
         )
 
 
-# ---------------------------------------------------------------- quaternions (w, x, y, z)
-
-
-def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The Hamilton product a·b (rotate by b, then by a)."""
-    w1, x1, y1, z1 = a
-    w2, x2, y2, z2 = b
-    return np.array(
-        [
-            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-        ]
-    )
-
-
-def quat_conj(q: np.ndarray) -> np.ndarray:
-    return np.array([q[0], -q[1], -q[2], -q[3]])
-
-
-def quat_from_axis_angle(axis: ArrayLike, angle: float) -> np.ndarray:
-    """Right-handed rotation by ``angle`` radians about ``axis`` (a zero axis: identity)."""
-    ax = np.asarray(axis, dtype=np.float64)
-    n = float(np.linalg.norm(ax))
-    if n < 1e-12:
-        return np.array([1.0, 0.0, 0.0, 0.0])
-    s = math.sin(angle / 2.0) / n
-    return np.array([math.cos(angle / 2.0), s * ax[0], s * ax[1], s * ax[2]])
-
-
-def quat_exp(v: np.ndarray) -> np.ndarray:
-    """exp of the pure quaternion (0, v): rotation by 2·|v| about v."""
-    th = float(np.linalg.norm(v))
-    if th < 1e-15:
-        return np.array([1.0, v[0], v[1], v[2]])
-    s = math.sin(th) / th
-    return np.array([math.cos(th), s * v[0], s * v[1], s * v[2]])
-
-
-def quat_log(q: np.ndarray, near: np.ndarray | None = None) -> np.ndarray:
-    """log of a unit quaternion as a 3-vector (half angle × axis).
-
-    Every ``axis·(θ + kπ)`` is a log of the same rotation; ``near`` picks the branch
-    closest to it (the principal one, |angle| ≤ 180°, without it).
-    """
-    v = np.asarray(q[1:], dtype=np.float64)
-    s = float(np.linalg.norm(v))
-    if s < 1e-15:
-        if near is None or float(np.linalg.norm(near)) < 1e-12:
-            return np.zeros(3)
-        axis, th = near / np.linalg.norm(near), 0.0 if q[0] > 0 else math.pi
-    else:
-        axis, th = v / s, math.atan2(s, q[0])
-        if th > math.pi / 2:  # principal: the shorter way round (q and -q are one rotation)
-            axis, th = -axis, math.pi - th
-    if near is None:
-        return axis * th
-    k = round((float(np.dot(axis, near)) - th) / math.pi)
-    return axis * (th + k * math.pi)
-
-
-def quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """The vector v rotated by q."""
-    return quat_mul(quat_mul(q, np.array([0.0, *v])), quat_conj(q))[1:]
-
-
-def quat_to_matrix(q: np.ndarray) -> np.ndarray:
-    """The 3×3 matrix R of q for column vectors (``R @ v`` rotates v)."""
-    w, x, y, z = q / np.linalg.norm(q)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
-def slerp(a: np.ndarray, b: np.ndarray, u: float) -> np.ndarray:
-    """Spherical interpolation from a to b the short way round."""
-    if float(np.dot(a, b)) < 0.0:
-        b = -b
-    return quat_mul(a, quat_exp(u * quat_log(quat_mul(quat_conj(a), b))))
-
-
 def compose_relative(angles: ArrayLike, axes: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Absolute key rotations from keys relative to the previous key.
 
@@ -338,11 +254,11 @@ def compose_relative(angles: ArrayLike, axes: ArrayLike) -> tuple[np.ndarray, np
     d = np.zeros((len(ang), 3))
     prev = np.array([1.0, 0.0, 0.0, 0.0])
     for i, (a, axis) in enumerate(zip(ang, ax)):
-        r = quat_from_axis_angle(axis, a)
+        r = quaternion.from_axis_angle(axis, a)
         n = float(np.linalg.norm(axis))
         if i > 0 and n > 1e-12:
-            d[i] = 0.5 * a * quat_rotate(quat_conj(prev), axis / n)
-        prev = quat_mul(r, prev)
+            d[i] = 0.5 * a * quaternion.rotate(quaternion.conj(prev), axis / n)
+        prev = quaternion.mul(r, prev)
         q[i] = prev
     return q, d
 
@@ -380,8 +296,8 @@ class RotationTrack:
                 ksm, ksp, kdm, kdp = tcb_factors(np.array([0.0, 1.0, 2.0]), 1, k.tension, k.continuity, k.bias)
             self.out_log[i] = 0.5 * (kdm * qm + kdp * qp - qp)
             self.in_log[i] = 0.5 * (qm - ksm * qm - ksp * qp)
-            self.out_ctrl[i] = quat_mul(self.quats[i], quat_exp(self.out_log[i]))
-            self.in_ctrl[i] = quat_mul(self.quats[i], quat_exp(self.in_log[i]))
+            self.out_ctrl[i] = quaternion.mul(self.quats[i], quaternion.exp(self.out_log[i]))
+            self.in_ctrl[i] = quaternion.mul(self.quats[i], quaternion.exp(self.in_log[i]))
 
     def __call__(self, t: float) -> np.ndarray:
         if len(self.times) == 1:
@@ -389,13 +305,15 @@ class RotationTrack:
         i, u = locate(self.times, t, self.wrap)
         u = ease(u, self.ease_from[i], self.ease_to[i + 1])
         q0, d = self.quats[i], self.logs[i + 1]
-        # squad: slerp(slerp(q0, q1, u), slerp(a0, b1, u), 2u(1-u)), with each inner
+        # squad: quaternion.slerp(quaternion.slerp(q0, q1, u), quaternion.slerp(a0, b1, u), 2u(1-u)), with each inner
         # slerp following the stored spin rather than the short way round.
-        path = quat_mul(q0, quat_exp(u * d))
+        path = quaternion.mul(q0, quaternion.exp(u * d))
         a0 = self.out_ctrl[i]
-        ctrl_log = quat_log(
-            quat_mul(quat_mul(quat_exp(-self.out_log[i]), quat_exp(d)), quat_exp(self.in_log[i + 1])),
+        ctrl_log = quaternion.log(
+            quaternion.mul(
+                quaternion.mul(quaternion.exp(-self.out_log[i]), quaternion.exp(d)), quaternion.exp(self.in_log[i + 1])
+            ),
             near=d - self.out_log[i] + self.in_log[i + 1],
         )
-        ctrl = quat_mul(a0, quat_exp(u * ctrl_log))
-        return slerp(path, ctrl, 2.0 * u * (1.0 - u))
+        ctrl = quaternion.mul(a0, quaternion.exp(u * ctrl_log))
+        return quaternion.slerp(path, ctrl, 2.0 * u * (1.0 - u))

@@ -5,9 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from demokit.engine.transform import Pose, interpolate, polar, quat_from_matrix
+from demokit.engine.transform import Pose, interpolate, polar
 from demokit.formats.model import Transform
-from demokit.spline import quat_to_matrix
+from demokit.quaternion import from_matrix as quat_from_matrix
+from demokit.quaternion import to_matrix as quat_to_matrix
 
 
 def rot_z(deg):

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from demokit import spline
+from demokit import quaternion, spline
 from demokit.spline import Key, RotationTrack, TcbTrack
 
 
@@ -88,13 +88,13 @@ def test_closed_track_is_smooth_across_the_seam():
 
 
 def angle_about_z(q):
-    r = spline.quat_to_matrix(q)
+    r = quaternion.to_matrix(q)
     return math.degrees(math.atan2(r[1, 0], r[0, 0]))
 
 
 def test_relative_rotation_keys_compose_on_the_previous_key():
     q, _ = spline.compose_relative([math.pi / 2, math.pi / 2], [[0, 0, 1], [1, 0, 0]])
-    r = spline.quat_to_matrix(q[1])
+    r = quaternion.to_matrix(q[1])
     # first 90° about z, then 90° about world x: local x ends on world y... then z
     np.testing.assert_allclose(r @ [1, 0, 0], [0, 0, 1], atol=1e-12)
 

@@ -35,7 +35,7 @@ import yaml
 from yaml.constructor import SafeConstructor
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
-from demokit import spline
+from demokit import quaternion, spline
 from demokit.errors import InputError
 from demokit.formats.model import Light, Transform, Viewport, Vue, VueFrame, fov_to_lens
 
@@ -157,7 +157,7 @@ class _Object:
 
     def transform(self, t: float) -> Transform:
         """Rotation and scale about the pivot, then the position offset (row form)."""
-        r = spline.quat_to_matrix(self.rotation(t)) if self.rotation else np.eye(3)
+        r = quaternion.to_matrix(self.rotation(t)) if self.rotation else np.eye(3)
         s = np.asarray(self.scale(t)) if self.scale else np.ones(3)
         a = r * s.reshape(1, 3)  # column form: p' = a @ (p - pivot) + pivot + position
         offset = self.position(t) if self.position else np.zeros(3)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from demokit import spline
+from demokit import quaternion, spline
 from demokit.convert.threeds import NO_PARENT, Node, RawTrack, ThreeDS
 from demokit.errors import InputError
 from demokit.formats.model import Light, Transform, Viewport, Vue, VueFrame
@@ -75,7 +75,7 @@ class NodeTracks:
     def local(self, frame: float) -> np.ndarray:
         """T(position)·R(rotation)·S(scale) as a 4×4 column-vector matrix."""
         m = np.eye(4)
-        r = spline.quat_to_matrix(self.rotation(frame)) if self.rotation else np.eye(3)
+        r = quaternion.to_matrix(self.rotation(frame)) if self.rotation else np.eye(3)
         m[:3, :3] = r * np.asarray(self.scale(frame)).reshape(1, 3)
         m[:3, 3] = self.position(frame)
         return m

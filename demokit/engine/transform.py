@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from demokit import quaternion
 from demokit.formats import model
-from demokit.spline import quat_to_matrix
 
 
 @dataclass(frozen=True)
@@ -77,38 +77,6 @@ def polar(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return q, q.T @ a
 
 
-def quat_from_matrix(q: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of a proper rotation matrix (column-vector convention)."""
-    m = q
-    tr = m[0, 0] + m[1, 1] + m[2, 2]
-    if tr > 0:
-        s = math.sqrt(tr + 1.0) * 2
-        out = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
-        out = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
-    elif m[1, 1] > m[2, 2]:
-        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
-        out = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
-    else:
-        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
-        out = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
-    v = np.array(out)
-    return v / np.linalg.norm(v)
-
-
-def slerp(q0: np.ndarray, q1: np.ndarray, s: float) -> np.ndarray:
-    """Shortest-arc spherical interpolation between unit quaternions."""
-    d = float(np.dot(q0, q1))
-    if d < 0:
-        q1, d = -q1, -d
-    if d > 0.9995:
-        out = q0 + s * (q1 - q0)
-        return out / np.linalg.norm(out)
-    th = math.acos(min(d, 1.0))
-    return (math.sin((1 - s) * th) * q0 + math.sin(s * th) * q1) / math.sin(th)
-
-
 def interpolate(p0: Pose, p1: Pose, s: float) -> Pose:
     """The pose a fraction ``s`` (0..1) of the way from p0 to p1: rotation by slerp,
     scale/shear and translation linearly. Exact at s = 0 and s = 1."""
@@ -118,5 +86,5 @@ def interpolate(p0: Pose, p1: Pose, s: float) -> Pose:
         return p1
     q0, s0 = polar(p0.matrix)
     q1, s1 = polar(p1.matrix)
-    rot = quat_to_matrix(slerp(quat_from_matrix(q0), quat_from_matrix(q1), s))
+    rot = quaternion.to_matrix(quaternion.slerp(quaternion.from_matrix(q0), quaternion.from_matrix(q1), s))
     return Pose(rot @ (s0 + s * (s1 - s0)), p0.translation + s * (p1.translation - p0.translation))
