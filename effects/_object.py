@@ -65,15 +65,15 @@ def wants_texture(ctx: Context, effect) -> bool:
     return bool(setting(ctx, effect, "texture_image")) or setting(ctx, effect, "texture") != NONE
 
 
-def surface(ctx: Context, effect, solid: Solid, lo: int, hi: int) -> RangeTexture | None:
+def surface(ctx: Context, effect, shape: UnitMesh, lo: int, hi: int) -> RangeTexture | None:
     """The object's texture in the clip's range, or None (none asked for, or the mesh is unmapped)."""
-    if not wants_texture(ctx, effect) or solid.uv is None:
+    if not wants_texture(ctx, effect) or shape.uv is None:
         return None
     return range_texture(ctx, effect, lo, hi, _SURFACE_KEYS)
 
 
 @dataclass
-class Solid:
+class UnitMesh:
     """Object-space geometry in camera axes, centred, radius 1: vertices, faces, normals, uv."""
 
     vertices: np.ndarray
@@ -82,28 +82,28 @@ class Solid:
     uv: np.ndarray | None
 
     @classmethod
-    def from_mesh(cls, mesh, normals: np.ndarray, uv_texels: np.ndarray | None) -> Solid:
+    def from_mesh(cls, mesh, normals: np.ndarray, uv_texels: np.ndarray | None) -> UnitMesh:
         v = np.asarray(mesh.vertices, dtype=np.float64) @ MODEL_TO_CAMERA.T
         return cls(v, np.asarray(mesh.faces, dtype=np.int64), normals @ MODEL_TO_CAMERA.T, uv_texels)
 
-    def normalised(self) -> Solid:
+    def normalised(self) -> UnitMesh:
         """Centred on its bounding box, scaled to radius 1."""
         if not len(self.vertices):
             return self
         centre = (self.vertices.min(axis=0) + self.vertices.max(axis=0)) / 2.0
         radius = float(np.sqrt(((self.vertices - centre) ** 2).sum(axis=1).max())) or 1.0
-        return Solid((self.vertices - centre) / radius, self.faces, self.normals, self.uv)
+        return UnitMesh((self.vertices - centre) / radius, self.faces, self.normals, self.uv)
 
 
-def built_in(name: str) -> Solid:
+def built_in(name: str) -> UnitMesh:
     """A generated mesh, with normals welded across its texture seams."""
     mesh = meshes.generate(name)
     uv = np.asarray(mesh.uv) * 256.0
-    return Solid.from_mesh(mesh, meshes.vertex_normals(mesh), uv).normalised()
+    return UnitMesh.from_mesh(mesh, meshes.vertex_normals(mesh), uv).normalised()
 
 
-def from_file(path, name: str = "") -> Solid:
-    """The meshes of a scene file (or just the one called ``name``), merged into one solid.
+def from_file(path, name: str = "") -> UnitMesh:
+    """The meshes of a scene file (or just the one called ``name``), merged into one shape.
 
     Normals respect the file's smoothing groups; uv is in texel units when mapped.
     """
@@ -122,11 +122,11 @@ def from_file(path, name: str = "") -> Solid:
     normals = np.concatenate([p.normals for p in parts]) @ MODEL_TO_CAMERA.T
     faces = np.concatenate([p.faces + o for p, o in zip(parts, offsets)]).astype(np.int64)
     uv = np.concatenate([p.uv for p in parts]) if mapped else None
-    return Solid(verts, faces, normals, uv).normalised()
+    return UnitMesh(verts, faces, normals, uv).normalised()
 
 
-def load(ctx: Context, effect) -> Solid:
-    """The solid an effect's ``mesh``/``object``/``shape`` settings name."""
+def load(ctx: Context, effect) -> UnitMesh:
+    """The shape an effect's ``mesh``/``object``/``shape`` settings name."""
     mesh = setting(ctx, effect, "mesh")
     if mesh:
         return from_file(ctx.asset(mesh), str(setting(ctx, effect, "object")))
@@ -143,12 +143,12 @@ def rotation(degrees) -> np.ndarray:
     return rz @ ry @ rx
 
 
-def pose(solid: Solid, params: dict, local: float) -> tuple[np.ndarray, np.ndarray]:
-    """Camera-space vertices and unit normals of the solid at clip time ``local``."""
+def pose(shape: UnitMesh, params: dict, local: float) -> tuple[np.ndarray, np.ndarray]:
+    """Camera-space vertices and unit normals of the shape at clip time ``local``."""
     angles = np.asarray(params["rotation"], dtype=np.float64) + np.asarray(params["spin"], dtype=np.float64) * local
     r = rotation(np.fmod(angles, 360.0))
-    xyz = solid.vertices @ (r * float(params["scale"])).T + np.asarray(params["position"], dtype=np.float64)
-    return xyz, solid.normals @ r.T
+    xyz = shape.vertices @ (r * float(params["scale"])).T + np.asarray(params["position"], dtype=np.float64)
+    return xyz, shape.normals @ r.T
 
 
 def projection(width: int, height: int, fov: float):

@@ -38,10 +38,10 @@ class EnvMap(Effect):
     }
 
     def setup(self, ctx: Context) -> None:
-        self.solid = _object.load(ctx, self)
+        self.shape = _object.load(ctx, self)
         lo, hi = require_range(self, ctx.palette_range, 16 if _object.wants_texture(ctx, self) else 8)
         self.lo = lo
-        self.texture = _object.surface(ctx, self, self.solid, lo, hi)
+        self.texture = _object.surface(ctx, self, self.shape, lo, hi)
         image = setting(ctx, self, "env_image")
         if self.texture is not None:
             # the environment's brightness is the light level; level LEVELS/1.5 shows the texel as it is
@@ -64,22 +64,22 @@ class EnvMap(Effect):
 
     def draw(self, frame: Frame) -> None:
         fb, p = frame.fb, frame.params
-        xyz, normals = _object.pose(self.solid, p, frame.local)
+        xyz, normals = _object.pose(self.shape, p, frame.local)
         proj = _object.projection(fb.width, fb.height, p["fov"])
         fb.palette[self.lo : self.lo + len(self.colours)] = self.colours
         uv = env_uv(normals)
         if self.texture is None:
-            draw_mesh(fb, xyz, self.solid.faces, "envmap", proj, env_uv=uv, env_map=self.env_map)
+            draw_mesh(fb, xyz, self.shape.faces, "envmap", proj, env_uv=uv, env_map=self.env_map)
         else:
             draw_mesh(
                 fb,
                 xyz,
-                self.solid.faces,
+                self.shape.faces,
                 "phong_env",
                 proj,
                 env_uv=uv,
                 env_map=self.env_map,
-                uv=self.solid.uv,
+                uv=self.shape.uv,
                 texture=self.texture.pixels,
                 shade_table=self.table,
             )

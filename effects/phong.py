@@ -71,11 +71,11 @@ class Phong(Effect):
     }
 
     def setup(self, ctx: Context) -> None:
-        self.solid = _object.load(ctx, self)
+        self.shape = _object.load(ctx, self)
         self.mode = setting(ctx, self, "mode")
         lo, hi = require_range(self, ctx.palette_range, 32 if _object.wants_texture(ctx, self) else 16)
         self.lo = lo
-        self.texture = _object.surface(ctx, self, self.solid, lo, hi)
+        self.texture = _object.surface(ctx, self, self.shape, lo, hi)
         if self.texture is not None:
             self.colours = self.texture.colours
             self.table = self.texture.shading(LEVELS, 1.6)
@@ -85,22 +85,22 @@ class Phong(Effect):
 
     def draw(self, frame: Frame) -> None:
         fb, p = frame.fb, frame.params
-        xyz, normals = _object.pose(self.solid, p, frame.local)
+        xyz, normals = _object.pose(self.shape, p, frame.local)
         proj = _object.projection(fb.width, fb.height, p["fov"])
         light = (p["light"], float(p["spot"]), float(p["strength"]), float(p["ambient"]), float(p["diffuse"]))
         fb.palette[self.lo : self.lo + len(self.colours)] = self.colours
         looks = {"color": self.lo, "shade_table": self.table}
         if self.texture is not None:
-            looks |= {"uv": self.solid.uv, "texture": self.texture.pixels}
+            looks |= {"uv": self.shape.uv, "texture": self.texture.pixels}
         if self.mode == "true":
             draw_mesh(
-                fb, xyz, self.solid.faces, "phong", proj, normals=normals, phong=textures.phong_light(*light), **looks
+                fb, xyz, self.shape.faces, "phong", proj, normals=normals, phong=textures.phong_light(*light), **looks
             )
         else:
             draw_mesh(
                 fb,
                 xyz,
-                self.solid.faces,
+                self.shape.faces,
                 "phong_env",
                 proj,
                 env_uv=env_uv(normals),

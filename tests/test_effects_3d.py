@@ -165,7 +165,7 @@ def test_a_mesh_from_a_file_and_a_missing_object(tmp_path):
     (tmp_path / "one.asc").write_bytes(write_asc(Scene(meshes=[meshes.sphere()])).encode("latin-1"))
     effect, fb = render(EnvMap, {"mesh": "one.asc"}, base_dir=tmp_path, size=(80, 50))
     assert (fb.pixels > 0).sum() > 200
-    assert np.allclose(np.linalg.norm(effect.solid.vertices, axis=1).max(), 1.0)
+    assert np.allclose(np.linalg.norm(effect.shape.vertices, axis=1).max(), 1.0)
     with pytest.raises(InputError, match="'nope' not found.*sphere"):
         render(EnvMap, {"mesh": "one.asc", "object": "nope"}, base_dir=tmp_path)
 
