@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -193,37 +194,49 @@ def evaluate(
     return v if p.ndim > 1 else float(v)
 
 
-@dataclass
-class Key:
-    """One key: time, value (a float or a vector) and its TCB and ease parameters."""
+@dataclass(frozen=True)
+class Tcb:
+    """A key's Kochanek–Bartels shape: tension, continuity and bias in -1..1 (all zero is
+    Catmull-Rom), ease to and ease from in 0..1 (3D Studio's meaning). Every kind of key
+    (script tracks, TCB tracks, keys read from a .3DS) carries one."""
 
-    time: float
-    value: float | np.ndarray
     tension: float = 0.0
     continuity: float = 0.0
     bias: float = 0.0
     ease_to: float = 0.0
     ease_from: float = 0.0
 
+    FIELDS: ClassVar[tuple[str, ...]] = ("tension", "continuity", "bias", "ease_to", "ease_from")
+
+
+@dataclass
+class TcbKey:
+    """One key of a :class:`TcbTrack` or :class:`RotationTrack`: time, value (a float or a
+    vector) and its shape."""
+
+    time: float
+    value: float | np.ndarray
+    shape: Tcb = Tcb()
+
 
 class TcbTrack:
     """A scalar or vector track: ``track(t)`` evaluates it (tangents computed once)."""
 
-    def __init__(self, keys: list[Key], closed: bool = False, wrap: bool = False):
+    def __init__(self, keys: list[TcbKey], closed: bool = False, wrap: bool = False):
         if not keys:
             raise ValueError("a track needs at least one key")
         self.keys = sorted(keys, key=lambda k: k.time)
         self.times = np.array([k.time for k in self.keys], dtype=np.float64)
         self.values = np.array([np.asarray(k.value, dtype=np.float64) for k in self.keys])
-        self.ease_to = np.array([k.ease_to for k in self.keys])
-        self.ease_from = np.array([k.ease_from for k in self.keys])
+        self.ease_to = np.array([k.shape.ease_to for k in self.keys])
+        self.ease_from = np.array([k.shape.ease_from for k in self.keys])
         self.wrap = wrap or closed
         self.tangents_in, self.tangents_out = tcb_tangents(
             self.times,
             self.values,
-            [k.tension for k in self.keys],
-            [k.continuity for k in self.keys],
-            [k.bias for k in self.keys],
+            [k.shape.tension for k in self.keys],
+            [k.shape.continuity for k in self.keys],
+            [k.shape.bias for k in self.keys],
             closed=closed,
         )
 
@@ -273,13 +286,13 @@ class RotationTrack:
     ``b[i] = q[i]·exp((qm - ts)/2)`` (arriving at key i). End keys use qm = qp.
     """
 
-    def __init__(self, keys: list[Key], axes: ArrayLike, wrap: bool = False):
+    def __init__(self, keys: list[TcbKey], axes: ArrayLike, wrap: bool = False):
         if not keys:
             raise ValueError("a track needs at least one key")
         self.times = np.array([k.time for k in keys], dtype=np.float64)
         self.quats, self.logs = compose_relative([float(k.value) for k in keys], axes)
-        self.ease_to = np.array([k.ease_to for k in keys])
-        self.ease_from = np.array([k.ease_from for k in keys])
+        self.ease_to = np.array([k.shape.ease_to for k in keys])
+        self.ease_from = np.array([k.shape.ease_from for k in keys])
         self.wrap = wrap
         n = len(keys)
         self.out_ctrl = self.quats.copy()
@@ -291,9 +304,11 @@ class RotationTrack:
             qp = self.logs[i + 1] if i < n - 1 else self.logs[i]
             k = keys[i]
             if 0 < i < n - 1:
-                ksm, ksp, kdm, kdp = tcb_factors(self.times, i, k.tension, k.continuity, k.bias)
+                ksm, ksp, kdm, kdp = tcb_factors(self.times, i, k.shape.tension, k.shape.continuity, k.shape.bias)
             else:
-                ksm, ksp, kdm, kdp = tcb_factors(np.array([0.0, 1.0, 2.0]), 1, k.tension, k.continuity, k.bias)
+                ksm, ksp, kdm, kdp = tcb_factors(
+                    np.array([0.0, 1.0, 2.0]), 1, k.shape.tension, k.shape.continuity, k.shape.bias
+                )
             self.out_log[i] = 0.5 * (kdm * qm + kdp * qp - qp)
             self.in_log[i] = 0.5 * (qm - ksm * qm - ksp * qp)
             self.out_ctrl[i] = quaternion.mul(self.quats[i], quaternion.exp(self.out_log[i]))

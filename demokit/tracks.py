@@ -30,17 +30,13 @@ OUTSIDE = ("clamp", "loop", "pingpong")
 
 @dataclass(frozen=True)
 class Key:
-    """One key: where, what value, how to go on to the next key, and its TCB shape
-    (tension, continuity, bias in -1..1; ease to/from in 0..1, 3D Studio's meaning)."""
+    """One key of a script track: where, what value, how to go on to the next key, and its
+    shape (used by ``cubic``)."""
 
     time: float
     value: float | tuple[float, float, float]
     mode: str = "linear"
-    tension: float = 0.0
-    continuity: float = 0.0
-    bias: float = 0.0
-    ease_to: float = 0.0
-    ease_from: float = 0.0
+    shape: spline.Tcb = spline.Tcb()
 
 
 def _hermite(v0: float, v1: float, m0: float, m1: float) -> tuple[float, float, float, float]:
@@ -70,7 +66,11 @@ class Track:
         self._start, self._span = times[0], times[-1] - times[0]
         if any(k.mode == "cubic" for k in keys[:-1]):
             t_in, t_out = spline.tcb_tangents(
-                times, values, [k.tension for k in keys], [k.continuity for k in keys], [k.bias for k in keys]
+                times,
+                values,
+                [k.shape.tension for k in keys],
+                [k.shape.continuity for k in keys],
+                [k.shape.bias for k in keys],
             )
         self._segments = []
         for i in range(len(keys) - 1):
@@ -78,8 +78,8 @@ class Track:
             cubic = None
             if k0.mode == "cubic":
                 cubic = _hermite(values[i], values[i + 1], float(t_out[i]), float(t_in[i + 1])) + (
-                    k0.ease_from,
-                    k1.ease_to,
+                    k0.shape.ease_from,
+                    k1.shape.ease_to,
                 )
             self._segments.append((k0.mode, times[i], times[i + 1] - times[i], values[i], values[i + 1], cubic))
 

@@ -23,6 +23,7 @@ from demokit import assets
 from demokit.effect import Param
 from demokit.errors import InputError
 from demokit.palette import parse_colour
+from demokit.spline import Tcb
 from demokit.tempo import TimeSpec, parse_time
 from demokit.tracks import MODES, OUTSIDE, Key, Track, VecTrack
 
@@ -213,7 +214,7 @@ class Checker:
         return int(lo), int(hi)
 
 
-KEY_FIELDS = ("at", "value", "mode", "tension", "continuity", "bias", "ease_to", "ease_from")
+KEY_FIELDS = ("at", "value", "mode", *Tcb.FIELDS)
 TRACK_FIELDS = ("keys", "mode", "outside")
 
 
@@ -266,7 +267,7 @@ def _key(ch: Checker, node: Node, what: str, spec: Param, mode: str, local: Call
         mode = ch.choice(parts["mode"], f"{what} mode", MODES)
     tcb = [
         ch.number(parts[n], f"{what} {n}", lo=0.0 if n.startswith("ease") else -1.0, hi=1.0) if n in parts else 0.0
-        for n in KEY_FIELDS[3:]
+        for n in Tcb.FIELDS
     ]
     if at is None or value is None or mode is None or None in tcb:
         return None
@@ -275,7 +276,7 @@ def _key(ch: Checker, node: Node, what: str, spec: Param, mode: str, local: Call
     except ValueError as e:
         ch.error(parts["at"], f"{what} time: {e}")
         return None
-    return Key(time, value, mode, *tcb)
+    return Key(time, value, mode, Tcb(*tcb))
 
 
 def _track(

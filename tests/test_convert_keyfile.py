@@ -9,7 +9,7 @@ import pytest
 
 from demokit.convert.keyfile import parse_keyfile
 from demokit.errors import InputError
-from demokit.spline import Key, TcbTrack
+from demokit.spline import Tcb, TcbKey, TcbTrack
 
 EXAMPLE = textwrap.dedent("""\
     fps: 25
@@ -38,9 +38,9 @@ def test_example_evaluates_with_the_spline_module():
     assert vue.version == 201 and [f.number for f in vue.frames] == list(range(51))
     ref = TcbTrack(
         [
-            Key(0, np.array([0, -300, 80.0])),
-            Key(25, np.array([300, 0, 80.0]), ease_to=0.5),
-            Key(50, np.array([0, 300, 80.0]), tension=0.3),
+            TcbKey(0, np.array([0, -300, 80.0])),
+            TcbKey(25, np.array([300, 0, 80.0]), Tcb(ease_to=0.5)),
+            TcbKey(50, np.array([0, 300, 80.0]), Tcb(tension=0.3)),
         ]
     )
     for f in vue.frames:

@@ -7,6 +7,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from demokit.spline import Tcb
 from demokit.tracks import MODES, Key, Track, VecTrack
 
 ROCKET = ("step", "linear", "smooth", "ramp")
@@ -101,7 +102,7 @@ def test_natural_ends_have_no_curvature():
 
 
 def tcb(t=0.0, c=0.0, b=0.0):
-    keys = [Key(0.0, 0.0, "cubic"), Key(1.0, 1.0, "cubic", t, c, b), Key(2.0, 3.0, "cubic"), Key(3.0, 3.0)]
+    keys = [Key(0.0, 0.0, "cubic"), Key(1.0, 1.0, "cubic", Tcb(t, c, b)), Key(2.0, 3.0, "cubic"), Key(3.0, 3.0)]
     return Track(keys)
 
 
@@ -124,7 +125,7 @@ def test_bias_and_continuity_follow_kochanek_bartels():
 
 
 def test_ease_from_starts_at_rest():
-    track = Track([Key(0.0, 0.0, "cubic", ease_from=1.0), Key(1.0, 1.0, "cubic"), Key(2.0, 0.0)])
+    track = Track([Key(0.0, 0.0, "cubic", Tcb(ease_from=1.0)), Key(1.0, 1.0, "cubic"), Key(2.0, 0.0)])
     assert slope(track, 0.0, +1) == pytest.approx(0.0, abs=1e-4)
     assert track(1.0) == pytest.approx(1.0)
 

@@ -39,8 +39,8 @@ from demokit import quaternion, spline
 from demokit.errors import InputError
 from demokit.formats.model import Light, Transform, Viewport, Vue, VueFrame, fov_to_lens
 
-KEY_FIELDS = ("frame", "time", "value", "tension", "continuity", "bias", "ease_to", "ease_from")
-ROTATION_FIELDS = ("frame", "time", "axis", "angle", "tension", "continuity", "bias", "ease_to", "ease_from")
+KEY_FIELDS = ("frame", "time", "value", *spline.Tcb.FIELDS)
+ROTATION_FIELDS = ("frame", "time", "axis", "angle", *spline.Tcb.FIELDS)
 TOP_FIELDS = ("fps", "frames", "camera", "objects", "lights")
 CAMERA_FIELDS = ("position", "target", "roll", "lens", "fov")
 OBJECT_FIELDS = ("position", "rotation", "scale", "pivot")
@@ -90,7 +90,7 @@ class _Doc:
         """A constant (number or vector) or a list of keys with ``value``."""
         if not isinstance(node, SequenceNode) or (node.value and not isinstance(node.value[0], MappingNode)):
             value = self.vector(node, size, what) if size > 1 else self.number(node, what)
-            return spline.TcbTrack([spline.Key(0.0, value)])
+            return spline.TcbTrack([spline.TcbKey(0.0, value)])
         keys = []
         for k in self._key_nodes(node, what):
             f = self.mapping(k, KEY_FIELDS, f"{what} key")
@@ -99,7 +99,7 @@ class _Doc:
             value = (
                 self.vector(f["value"], size, f"{what} value") if size > 1 else self.number(f["value"], f"{what} value")
             )
-            keys.append(spline.Key(self._time(k, f, what), value, **self._tcb(f, what)))
+            keys.append(spline.TcbKey(self._time(k, f, what), value, self._tcb(f, what)))
         return spline.TcbTrack(self._increasing(keys, node, what))
 
     def rotation(self, node: Node, what: str) -> spline.RotationTrack:
@@ -113,7 +113,7 @@ class _Doc:
             if not np.linalg.norm(axis) > 0:
                 raise self.fail(f["axis"], f"{what} axis: must not be [0, 0, 0]")
             angle = math.radians(self.number(f["angle"], f"{what} angle"))
-            keys.append(spline.Key(self._time(k, f, what), angle, **self._tcb(f, what)))
+            keys.append(spline.TcbKey(self._time(k, f, what), angle, self._tcb(f, what)))
             axes.append(axis)
         self._increasing(keys, node, what)
         return spline.RotationTrack(keys, axes)
@@ -132,11 +132,14 @@ class _Doc:
             raise self.fail(f["time"], f"{what} key: time in seconds needs fps: at the top of the file")
         return self.number(f["time"], f"{what} time", 0.0) * self.fps
 
-    def _tcb(self, f: dict[str, Node], what: str) -> dict[str, float]:
-        limits = {"tension": (-1, 1), "continuity": (-1, 1), "bias": (-1, 1), "ease_to": (0, 1), "ease_from": (0, 1)}
-        return {k: self.number(f[k], f"{what} {k}", *lim) for k, lim in limits.items() if k in f}
+    def _tcb(self, f: dict[str, Node], what: str) -> spline.Tcb:
+        def field(name: str) -> float:
+            lo = 0.0 if name.startswith("ease") else -1.0
+            return self.number(f[name], f"{what} {name}", lo, 1.0) if name in f else 0.0
 
-    def _increasing(self, keys: list[spline.Key], node: Node, what: str) -> list[spline.Key]:
+        return spline.Tcb(*(field(n) for n in spline.Tcb.FIELDS))
+
+    def _increasing(self, keys: list[spline.TcbKey], node: Node, what: str) -> list[spline.TcbKey]:
         for a, b, n in zip(keys, keys[1:], node.value[1:]):
             if b.time <= a.time:
                 raise self.fail(n, f"{what}: key at frame {b.time:g} does not come after frame {a.time:g}")

@@ -36,8 +36,8 @@ KEYFRAMER_FPS = 30.0
 LENS_TIMES_FOV = 2400.0
 
 
-def _keys(track: RawTrack, value) -> list[spline.Key]:
-    return [spline.Key(k.frame, value(k), k.tension, k.continuity, k.bias, k.ease_to, k.ease_from) for k in track.keys]
+def _keys(track: RawTrack, value) -> list[spline.TcbKey]:
+    return [spline.TcbKey(k.frame, value(k), k.shape) for k in track.keys]
 
 
 class NodeTracks:

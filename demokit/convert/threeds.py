@@ -21,6 +21,7 @@ import numpy as np
 
 from demokit.errors import InputError
 from demokit.formats.model import Camera, Light, Mesh, Scene
+from demokit.spline import Tcb
 
 # Chunk ids (names as in the 3D Studio developer notes of the time).
 MAIN, EDITOR, KEYFRAMER = 0x4D4D, 0x3D3D, 0xB000
@@ -58,17 +59,13 @@ NO_PARENT = 0xFFFF
 
 
 @dataclass
-class RawKey:
-    """One key as stored: frame, TCB and ease parameters, value floats (angle first for
-    rotations: angle in radians, then the axis) or a name (morph tracks)."""
+class StoredKey:
+    """One key as the .3DS file stores it: frame, value floats (angle first for rotations:
+    angle in radians, then the axis) or a name (morph tracks), and its shape."""
 
     frame: int
     value: tuple
-    tension: float = 0.0
-    continuity: float = 0.0
-    bias: float = 0.0
-    ease_to: float = 0.0
-    ease_from: float = 0.0
+    shape: Tcb = Tcb()
 
 
 @dataclass
@@ -76,7 +73,7 @@ class RawTrack:
     """A track's flags (bits 0-1: 0 single, 2 repeat, 3 loop) and its keys."""
 
     flags: int
-    keys: list[RawKey]
+    keys: list[StoredKey]
 
     @property
     def mode(self) -> str:
@@ -334,7 +331,7 @@ def _track(r: _Reader, s: int, e: int, size: int | None, what: str) -> RawTrack:
         else:
             value = tuple(float(x) for x in r.floats(p, size, e, f"a key value of the {what}"))
             p += 4 * size
-        keys.append(RawKey(frame, value, *params))
+        keys.append(StoredKey(frame, value, Tcb(*params)))
     return RawTrack(flags, keys)
 
 
