@@ -1,31 +1,7 @@
-"""Kochanek–Bartels (TCB) key tracks, evaluated the way 3D Studio's keyframer does.
-
-A track is a list of keys at (possibly unevenly spaced) times, each with tension,
-continuity and bias (-1..1; all zero gives Catmull-Rom) and ease to / ease from (0..1).
-Between two keys the value follows a cubic Hermite segment over ``u`` in 0..1; ease
-remaps ``u`` before the cubic.
-
-What makes it 3D Studio's spline (checked frame by frame against VUE files 3D Studio R4
-wrote from its own keys, see docs/convert.md):
-
-- **Time-adjusted tangents.** Key i's incoming tangent is scaled by
-  ``2·(t[i]-t[i-1]) / (t[i+1]-t[i-1])`` and its outgoing one by
-  ``2·(t[i+1]-t[i]) / (t[i+1]-t[i-1])``, both pulled towards 1 by ``|continuity|``,
-  so speed stays continuous across keys that are unevenly spaced.
-- **Natural ends.** The first and last key get the tangent that makes the second
-  derivative zero there: ``(3·(p1-p0) - m1) / 2`` (a two-key track is a straight line).
-  Scaled by ``1 - tension`` of that key (a choice: no sample file has end-key tension).
-- **Ease** (3D Studio's parabolic ramp): ``ease_from`` of a segment's first key slows the
-  departure, ``ease_to`` of its last key slows the arrival.
-
-Rotation tracks store quaternions (w, x, y, z). Their keys are angle + axis *relative to
-the previous key* (:func:`compose_relative`); they are interpolated with ``squad`` whose
-control points come from the same TCB formula in log space. Key angles are taken
-literally, so a key of 270° (or several turns) spins that far instead of taking the
-short way round.
-
-Tangents here are per segment (d value / d u), which is what the Hermite cubic takes.
-"""
+"""Kochanek–Bartels (TCB) key tracks, evaluated the way 3D Studio's keyframer does, so
+converted .3DS animations match the VUE files 3D Studio wrote. The formulas (time-adjusted
+tangents, natural ends, ease, squad for rotations) are in docs/convert.md, "The keyframer's
+spline"."""
 
 from __future__ import annotations
 
