@@ -61,7 +61,7 @@ class Track:
         self.keys = tuple(keys)
         self.outside = outside
         self._times = times
-        values = [float(k.value) for k in keys]
+        values = [float(k.value) for k in keys]  # type: ignore[arg-type]  # scalar tracks: VecTrack splits vectors
         self._first, self._last = values[0], values[-1]
         self._start, self._span = times[0], times[-1] - times[0]
         if any(k.mode == "cubic" for k in keys[:-1]):
@@ -105,6 +105,7 @@ class Track:
             return v0
         t = (x - t0) / dt
         if mode == "cubic":
+            assert cubic is not None  # a cubic segment always has its coefficients
             a, b, c, d, ease_from, ease_to = cubic
             if ease_from or ease_to:
                 t = spline.ease(t, ease_from, ease_to)

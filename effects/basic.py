@@ -63,7 +63,7 @@ class Plasma(Effect):
         self._y = np.arange(ctx.height) / ctx.height * 12.5
         y, x = np.mgrid[0 : ctx.height, 0 : ctx.width].astype(np.float64)
         self._r = np.hypot(x - ctx.width / 2, y - ctx.height / 2) / max(ctx.width, ctx.height) * 40.0
-        self._radial_scale = None
+        self._radial_scale: float | None = None
 
     def _radial(self, s: float) -> tuple[np.ndarray, np.ndarray]:
         if self._radial_scale != s:

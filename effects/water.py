@@ -107,6 +107,7 @@ class Water(Effect):
         # level FLAT_LEVEL is the texture as it is; the levels above brighten towards white
         self.shading = self.texture.shading(LIGHT_LEVELS, (LIGHT_LEVELS - 1) / FLAT_LEVEL)
         self._key: tuple | None = None
+        self._step = 0
 
     def field(self, width: int, height: int, local: float, p: dict) -> np.ndarray:
         """The height field at clip time ``local`` (stepping on from the last call when it can)."""

@@ -16,13 +16,17 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 
 from demokit.errors import InputError
 from demokit.formats.model import Light, Mesh, Scene, Transform, Viewport, Vue, VueFrame
+
+Named = TypeVar("Named", Mesh, Light)
 
 #: A fit is accepted when no vertex is further than this × max(1, object size) from its
 #: exported position (ASC numbers carry 6 decimals of 32-bit floats).
@@ -112,9 +116,9 @@ def fit_motion(v0: np.ndarray, v1: np.ndarray, tolerance: float) -> Fit | None:
     return None
 
 
-def _by_occurrence(items) -> dict[tuple[str, int], object]:
+def _by_occurrence(items: Iterable[Named]) -> dict[tuple[str, int], Named]:
     """Objects keyed by (name, n-th occurrence): instances share a name."""
-    out: dict[tuple[str, int], object] = {}
+    out: dict[tuple[str, int], Named] = {}
     for item in items:
         k = 0
         while (item.name, k) in out:

@@ -56,11 +56,14 @@ def light_line(light: Light) -> str:
 
 def viewport_line(v: Viewport) -> str:
     if v.kind == "camera":
-        return f"camera {numbers([*v.position, *v.target, v.roll, v.lens])}"
+        target, roll, lens = _fields(v, "target", "roll", "lens")
+        return f"camera {numbers([*v.position, *target, roll, lens])}"
     if v.kind in ORTHOGRAPHIC:
-        return f"{v.kind} {numbers([*v.position, v.width])}"
+        (width,) = _fields(v, "width")
+        return f"{v.kind} {numbers([*v.position, width])}"
     if v.kind == "user":
-        return f"user {numbers([*v.position, v.horiz, v.vert, v.roll, v.width])}"
+        horiz, vert, roll, width = _fields(v, "horiz", "vert", "roll", "width")
+        return f"user {numbers([*v.position, horiz, vert, roll, width])}"
     raise InputError(f"viewport kind {v.kind!r}: expected camera, user or one of {', '.join(ORTHOGRAPHIC)}")
 
 
@@ -82,3 +85,11 @@ def write_vue(vue: Vue) -> str:
         "\r\n".join(frame_lines(f)) for f in vue.frames
     ]
     return "\r\n\r\n".join(blocks) + "\r\n"
+
+
+def _fields(v: Viewport, *names: str) -> list:
+    """The values a viewport line of this kind needs; a missing one is named."""
+    missing = [n for n in names if getattr(v, n) is None]
+    if missing:
+        raise InputError(f"a {v.kind} viewport needs {', '.join(missing)} to be written to a VUE file")
+    return [getattr(v, n) for n in names]

@@ -145,7 +145,7 @@ def phong_light(
     to_light = _unit_or(np.asarray(light_cam, dtype=np.float64) - centre_cam, (0.0, 0.0, -1.0))
     to_eye = _unit_or(-np.asarray(centre_cam, dtype=np.float64), (0.0, 0.0, -1.0))
     half = _unit_or(to_light + to_eye, to_eye)
-    return PhongLight(to_light, half, ambient, diffuse, specular, shininess)
+    return PhongLight(tuple(to_light), tuple(half), ambient, diffuse, specular, shininess)
 
 
 def _unit_or(v: np.ndarray, fallback) -> np.ndarray:

@@ -124,8 +124,8 @@ def build(
     pal = np.zeros((256, 3), dtype=np.uint8)
     pal[lo] = background
     textured = uses_textures(shading, bool(textures) or default_texture is not None)
-    names = list(dict.fromkeys(materials)) or [None]
-    tex_of = {m: textures.get(m, default_texture) for m in names}
+    names: list[str | None] = [*dict.fromkeys(materials)] or [None]
+    tex_of = {m: default_texture if m is None else textures.get(m, default_texture) for m in names}
     textured = textured and any(t is not None for t in tex_of.values())
     if textured:
         looks = _textured_palette(pal, names, tex_of, lo + 1, hi, shading in SHADED_MODES)

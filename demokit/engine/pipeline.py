@@ -11,6 +11,7 @@ Everything that depends only on the mesh is computed once in :class:`PreparedMes
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,6 +21,9 @@ from demokit.engine.materials import Materials
 from demokit.engine.normals import face_normals, face_planes, front_facing, smooth_normals
 from demokit.engine.transform import Pose
 from demokit.formats import model
+
+if TYPE_CHECKING:  # the kernels (numba) load only when something is drawn
+    from demokit.raster import Projection
 
 LIT_MODES = ("flat", "gouraud", "texture_gouraud")
 UV_MODES = ("texture_affine", "texture_persp", "texture_gouraud")
@@ -119,7 +123,7 @@ class View:
     camera: Camera
     rotation: np.ndarray
     translation: np.ndarray
-    projection: object
+    projection: Projection
     frustum: Frustum
 
     @classmethod

@@ -9,6 +9,8 @@ when it averages normals, so shading shows no seam.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from demokit.formats.model import Mesh
@@ -196,7 +198,7 @@ def vertex_normals(mesh: Mesh) -> np.ndarray:
 
 
 #: Built-in generators by name, as effect parameters spell them.
-GENERATORS = {
+GENERATORS: dict[str, Callable[[], Mesh]] = {
     "torus": torus,
     "knot": torus_knot,
     "sphere": sphere,
