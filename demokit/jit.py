@@ -1,10 +1,52 @@
-"""The numba flags every kernel uses, in one place.
+"""The numba flags every kernel uses, and where their compiled code is cached.
 
 Kernels are compiled once and cached on disk (``cache=True``) so a second process starts
-in well under a second; ``NUMBA_CACHE_DIR`` moves the cache (tests point it at a temp dir).
+in well under a second. The cache lives in the user's cache folder (platformdirs, which
+honours ``$XDG_CACHE_HOME``), never next to the installed modules: numba's default puts
+``__pycache__/*.nbi``/``*.nbc`` into site-packages, which may be read-only, and whose
+leftover folders shadow a later editable install as namespace packages.
+``NUMBA_CACHE_DIR`` still wins when set (tests point it at a temp dir).
 """
 
-from numba import njit
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import platformdirs
+
+ENV = "NUMBA_CACHE_DIR"
+
+
+def cache_dir() -> Path:
+    """The folder numba caches demokit's kernels in: ``$NUMBA_CACHE_DIR``, else the user's cache."""
+    chosen = os.environ.get(ENV)
+    if chosen:
+        return Path(chosen)
+    path = Path(platformdirs.user_cache_dir("demokit", appauthor=False)) / "numba"
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError:  # no writable home (a service account): a private temp folder, still not site-packages
+        path = Path(tempfile.gettempdir()) / f"demokit-numba-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
+    return path
+
+
+def _point_numba_at_cache() -> None:
+    """Set the cache folder before any kernel is decorated (numba reads it per decorated function).
+
+    The environment variable also reaches worker processes; ``config.CACHE_DIR`` covers a numba
+    that was imported before demokit.
+    """
+    os.environ[ENV] = str(cache_dir())
+    from numba.core import config
+
+    config.CACHE_DIR = os.environ[ENV]
+
+
+_point_numba_at_cache()
+
+from numba import njit  # noqa: E402  (after the cache folder is chosen)
 
 #: Decorator for pixel kernels: nopython, cached, fastmath off (bit-exact coverage needs
 #: IEEE arithmetic), error model numpy (no Python exceptions for division by zero).
