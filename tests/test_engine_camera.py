@@ -48,15 +48,26 @@ def test_world_up_is_screen_up_and_x_right_not_mirrored():
     assert sx > 320 and sy < 240
 
 
-def test_roll_turns_the_image_counter_clockwise():
+def test_roll_follows_the_article_up_is_minus_sin_cos():
+    # Looking down +Y (camera z) with Z up: the article turns the camera's up vector to
+    # (-sin roll, cos roll, 0) in camera space, so positive roll tilts the camera's top left.
+    for roll in (30.0, -75.0, 90.0):
+        right, up, _ = Camera((0, -10, 0), (0, 0, 0), roll=roll).basis()
+        a = math.radians(roll)
+        flat_right, flat_up = np.array([1.0, 0, 0]), np.array([0.0, 0, 1])
+        assert np.allclose(up, -math.sin(a) * flat_right + math.cos(a) * flat_up)
+        assert np.allclose(right, math.cos(a) * flat_right + math.sin(a) * flat_up)
+
+
+def test_positive_roll_turns_the_picture_clockwise():
     p = (1, 0, 0)
     flat = Camera((0, -10, 0), (0, 0, 0), roll=0)
     rolled = Camera((0, -10, 0), (0, 0, 0), roll=90)
     sx0, sy0, _ = project(flat, p)
     sx1, sy1, _ = project(rolled, p)
     assert sx0 > 320 and sy0 == pytest.approx(240)
-    # a 90° camera bank turns the picture by 90°: the point that was right is now on top
-    assert sx1 == pytest.approx(320) and sy1 < 240
+    # a quarter turn clockwise: the point that was on the right is now below the centre
+    assert sx1 == pytest.approx(320) and sy1 > 240
     assert math.hypot(sx1 - 320, sy1 - 240) == pytest.approx(sx0 - 320)
 
 

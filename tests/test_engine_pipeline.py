@@ -93,6 +93,18 @@ def test_roll_turns_the_picture():
     assert np.ptp(xs) > 3 * np.ptp(ys)
 
 
+def test_positive_roll_moves_a_marker_above_the_centre_to_the_upper_right():
+    # the picture turns clockwise: a marker straight above the target moves right (and stays up)
+    marker = quad("marker", [(-0.3, 0, 2.2), (0.3, 0, 2.2), (0.3, 0, 2.8), (-0.3, 0, 2.8)])
+    scene = Scene(meshes=[marker], lights=[Light("l", np.array([0.0, -10, 0]))])
+    for roll, side in ((30.0, 1), (-30.0, -1)):
+        fb, r, _ = render(scene, Camera((0, -10, 0), (0, 0, 0), roll=roll, fov=60))
+        ys, xs = np.nonzero(drawn_mask(fb, r.materials.background))
+        width, height = fb.width, fb.height
+        assert xs.size and np.all(ys < height / 2)
+        assert np.all((xs - width / 2) * side > 0), f"roll {roll}: marker at x {xs.min()}..{xs.max()} of {width}"
+
+
 def test_geometry_behind_the_camera_or_across_the_near_plane_is_clipped_not_wrapped():
     # a floor below the eye running from far in front to far behind the camera
     floor = quad("floor", [(-50, -50, -1), (50, -50, -1), (50, 50, -1), (-50, 50, -1)])

@@ -44,8 +44,9 @@ def pixel_aspect_for(width: int, height: int, display_aspect: float = 4.0 / 3.0)
 class Camera:
     """A target camera. ``fov`` is the horizontal field of view of the image in degrees.
 
-    ``roll`` (degrees) turns the camera about its view axis: positive roll banks the
-    camera clockwise as seen from behind it, so the picture turns counter-clockwise.
+    ``roll`` (degrees) turns the camera about its view axis as the 1998 article does:
+    the camera-space up vector becomes ``(-sin roll, cos roll, 0)``, so a positive roll
+    tilts the camera's top to the left and the picture turns clockwise.
     """
 
     position: np.ndarray
@@ -90,7 +91,7 @@ class Camera:
         up = _cross(right, forward)
         a = math.radians(self.roll)
         c, s = math.cos(a), math.sin(a)
-        return np.array([c * right - s * up, s * right + c * up, forward])
+        return np.array([c * right + s * up, -s * right + c * up, forward])
 
     def world_to_camera(self) -> tuple[np.ndarray, np.ndarray]:
         """(R, t) with ``p_cam = R @ p_world + t``."""
