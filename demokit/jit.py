@@ -41,7 +41,7 @@ def _point_numba_at_cache() -> None:
     os.environ[ENV] = str(cache_dir())
     from numba.core import config
 
-    config.CACHE_DIR = os.environ[ENV]
+    config.CACHE_DIR = os.environ[ENV]  # type: ignore[attr-defined]  # set by numba at run time
 
 
 _point_numba_at_cache()

@@ -78,7 +78,7 @@ class Venv:
             "import demokit, demokit.plugins as p; "
             "print(demokit.__file__); print(demokit.__version__); print(','.join(sorted(p.registry().effects)))"
         )
-        where, version, effects = self.run("python", "-c", script, cwd=self.checkout.parent).splitlines()
+        where, version, effects = self.run("python", "-c", script, cwd=self.checkout.parent / "elsewhere").splitlines()
         assert Path(where).resolve() == (self.checkout / "demokit" / "__init__.py").resolve()
         assert version
         assert {"image", "plasma", "scene3d", "tunnel"} <= set(effects.split(","))
@@ -86,7 +86,8 @@ class Venv:
 
 @pytest.fixture
 def venv(tmp_path) -> Venv:
-    return Venv(tmp_path, _copy_checkout(tmp_path / "demokit"))
+    (tmp_path / "elsewhere").mkdir()  # a working folder with no demokit/ in it to import by accident
+    return Venv(tmp_path, _copy_checkout(tmp_path / "checkout"))
 
 
 def test_install_then_editable(venv, tmp_path):
@@ -103,5 +104,5 @@ def test_editable_then_install(venv, tmp_path):
     venv.install_and_render(tmp_path / "frames")
     venv.assert_no_numba_cache_in_site_packages()
     assert not [p for p in venv.checkout.rglob("*") if p.suffix in (".nbi", ".nbc")]
-    version = venv.run("python", "-c", "import demokit; print(demokit.__version__)", cwd=tmp_path).strip()
-    assert version
+    version = venv.run("python", "-c", "import demokit; print(demokit.__version__)", cwd=tmp_path / "elsewhere")
+    assert version.strip()
