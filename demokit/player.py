@@ -30,6 +30,8 @@ from demokit.script import Demo, load_demo
 WATCH_INTERVAL = 0.25
 #: One frame step (``,``/``.``) when the clock has no frame rate of its own.
 FRAME_STEP = 1.0 / 60.0
+#: PgUp within this many seconds after a marker goes to the one before it, not back to it.
+MARKER_GRACE = 0.5
 _EPS = 1e-9
 
 ClockFactory = Callable[[Demo, float], Clock]
@@ -57,6 +59,20 @@ def _snapshot(paths: Sequence[Path]) -> dict[Path, tuple[int, int] | None]:
         except OSError:
             out[p] = None
     return out
+
+
+def marker_at(markers: Sequence[tuple[str, float]], t: float) -> tuple[str, float] | None:
+    """The last marker at or before ``t`` (markers sorted by time), None before the first."""
+    passed = [m for m in markers if m[1] <= t + _EPS]
+    return passed[-1] if passed else None
+
+
+def marker_step(markers: Sequence[tuple[str, float]], t: float, direction: int) -> tuple[str, float] | None:
+    """The next (+1) or previous (-1) marker from ``t``; None when there is none that way."""
+    if direction > 0:
+        return next((m for m in markers if m[1] > t + _EPS), None)
+    before = [m for m in markers if m[1] < t - MARKER_GRACE]
+    return before[-1] if before else None
 
 
 def grid_step(t: float, tempo, direction: int, bar: bool = False) -> float:
@@ -171,9 +187,11 @@ class Player:
         state = "paused" if self.paused else "playing"
         if self.loop:
             state += f", looping {self.loop.name} {self.loop.start:.2f}-{self.loop.end:.2f}s"
+        marker = marker_at(self.demo.markers, self.t)
         return [
             f"{self.t:8.3f}s   bar {bar}:{beat:05.2f}   {tempo.bpm_at(self.t):g} bpm",
             f"{self.fps:5.1f} fps   {state}",
+            "marker: " + (f"{marker[0]} ({marker[1]:.2f}s)" if marker else "-"),
             "clips: " + (", ".join(self.runner.active(self.t)) or "-"),
         ]
 
@@ -190,6 +208,12 @@ class Player:
         elif base in ("left", "right"):
             t = grid_step(self.clock.time(), self.demo.tempo, 1 if base == "right" else -1, bar=shift)
             self._seek(t)
+        elif base in ("page up", "page down"):
+            marker = marker_step(self.demo.markers, self.clock.time(), 1 if base == "page down" else -1)
+            if marker is None:
+                self._say("marker: none " + ("after" if base == "page down" else "before"))
+            else:
+                self._seek(marker[1], f"marker {marker[0]}")
         elif base in (",", "."):
             self.clock.pause()
             self._seek(self.clock.time() + (self.frame_step if base == "." else -self.frame_step), "frame")

@@ -1,18 +1,21 @@
-"""The SCRIPT and ``--assets`` arguments that play, render and check share.
+"""The SCRIPT, ``--assets`` and TIME arguments that play, render and check share.
 
 SCRIPT may be a file, the name of a bundled demo (``default``, ``classic1998``), or left
 out for the bundled default demo; ``--assets DIR`` names folders searched for the
-script's relative file names before its own folder.
+script's relative file names before its own folder. A TIME (``--start``, ``--end``) is
+script notation or the name of one of the script's ``markers``.
 """
 
 from __future__ import annotations
 
 import argparse
+import difflib
 from importlib import resources
 from pathlib import Path
 
-from demokit.errors import InputError
+from demokit.errors import InputError, UsageError
 from demokit.script import Demo, load_demo
+from demokit.tempo import parse_time
 
 DEFAULT = "default"
 
@@ -53,3 +56,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def load(args: argparse.Namespace) -> Demo:
     """Load and check the demo the arguments name."""
     return load_demo(script_path(args.script), assets=args.assets)
+
+
+def demo_time(text: str | None, demo: Demo, option: str) -> float | None:
+    """A TIME option → seconds: a marker's name, or script notation (12.5, 12.5s, 16b, 4:2, 128r)."""
+    if text is None:
+        return None
+    markers = dict(demo.markers)
+    if text in markers:
+        return markers[text]
+    try:
+        return demo.tempo.at(parse_time(text))
+    except ValueError as e:
+        if not markers or any(c.isdigit() for c in text[:1]):
+            raise UsageError(f"{option} {text}: {e}") from None
+        close = difflib.get_close_matches(text, list(markers), n=1)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        raise UsageError(
+            f"{option} {text!r}: not a time and no marker of that name; {hint}markers: {', '.join(markers)}"
+        ) from None

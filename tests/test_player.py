@@ -10,10 +10,10 @@ import pytest
 
 from demokit import export, pngio
 from demokit.clock import FixedClock
-from demokit.commands.render import demo_time
 from demokit.errors import UsageError
 from demokit.player import Player, grid_step
 from demokit.script import load_demo
+from demokit.scriptargs import demo_time
 from demokit.tempo import TempoMap
 
 SCRIPT = """\

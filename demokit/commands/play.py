@@ -16,7 +16,6 @@ import argparse
 import sys
 
 from demokit import scriptargs
-from demokit.commands.render import demo_time
 
 
 def _scale(text: str) -> int:
@@ -31,7 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--scale", type=_scale, help="screen pixels per framebuffer pixel (default: the largest that fits)"
     )
-    parser.add_argument("--start", help="start time (script notation: 12.5, 16b, 4:0, 128r)")
+    parser.add_argument("--start", help="start time: script notation (12.5, 16b, 4:0, 128r) or a marker's name")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -42,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     demo = scriptargs.load(args)
     for warning in demo.warnings:
         print(f"demokit: warning: {warning}", file=sys.stderr)
-    start = demo_time(args.start, demo, "--start") or 0.0
+    start = scriptargs.demo_time(args.start, demo, "--start") or 0.0
     try:
         return play(
             demo,

@@ -20,17 +20,7 @@ from pathlib import Path
 from demokit import scriptargs
 from demokit.commands._options import parse_size
 from demokit.errors import UsageError
-from demokit.tempo import parse_time
-
-
-def demo_time(text: str | None, demo, option: str) -> float | None:
-    """A --start/--end value in script time notation (12.5, 12.5s, 16b, 4:2, 128r) → seconds."""
-    if text is None:
-        return None
-    try:
-        return demo.tempo.at(parse_time(text))
-    except ValueError as e:
-        raise UsageError(f"{option} {text}: {e}") from None
+from demokit.scriptargs import demo_time
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -56,8 +46,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "-o", "--output", required=True, type=Path, help="OUT.mp4 / .mkv / .webm, or a folder for PNG frames"
     )
     parser.add_argument("--fps", type=_fps, default=60.0, help="frames per second (default 60)")
-    parser.add_argument("--start", help="first frame's time (script notation: 12.5, 16b, 4:0, 128r; default 0)")
-    parser.add_argument("--end", help="end time, exclusive (default: the end of the demo)")
+    parser.add_argument("--start", help="first frame's time (12.5, 16b, 4:0, 128r or a marker's name; default 0)")
+    parser.add_argument("--end", help="end time, exclusive (a time or a marker's name; default: the end of the demo)")
     parser.add_argument(
         "--size", type=_size, help="output size WIDTHxHEIGHT, nearest-neighbour scaled (default: the script's)"
     )
