@@ -260,6 +260,7 @@ def render(
     progress: IO[str] | None = sys.stderr,
 ) -> int:
     """Render ``demo`` frames [start, end) to ``out``; returns the number of frames written."""
+    from demokit import warmup
     from demokit.runner import Runner
 
     end = demo.duration if end is None else end
@@ -268,6 +269,7 @@ def render(
     out = Path(out)
     check_output(out, list(demo.watch_files) + [demo.path])
     runner = Runner(demo)
+    warmup.on_terminal(runner.prepare_steps(start, end), progress, "demokit render")
     width, height = size or (demo.width, demo.height)
     n = frame_count(start, end, fps)
     writer = open_output(out, width, height, fps, demo.music, start, n / fps)

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import platformdirs
@@ -47,7 +49,33 @@ def _point_numba_at_cache() -> None:
 _point_numba_at_cache()
 
 from numba import njit  # noqa: E402  (after the cache folder is chosen)
+from numba.core.event import Event, Listener, install_listener  # noqa: E402
 
 #: Decorator for pixel kernels: nopython, cached, fastmath off (bit-exact coverage needs
 #: IEEE arithmetic), error model numpy (no Python exceptions for division by zero).
 kernel = njit(cache=True, nogil=True, error_model="numpy")
+
+
+class _CompileListener(Listener):
+    def __init__(self, on_compile: Callable[[str], None]) -> None:
+        self.on_compile = on_compile
+        self.count = 0
+
+    def on_start(self, event: Event) -> None:
+        self.count += 1
+        self.on_compile(event.data["dispatcher"].py_func.__name__)
+
+    def on_end(self, event: Event) -> None:
+        pass
+
+
+@contextmanager
+def watch_compiles(on_compile: Callable[[str], None] = lambda name: None) -> Iterator[_CompileListener]:
+    """Count (and report by name) the kernels numba really compiles inside the block.
+
+    Kernels loaded from the cache do not count: numba signals a compile only on a cache miss,
+    which is how "first run only" progress shows up on the first run and never after it.
+    """
+    listener = _CompileListener(on_compile)
+    with install_listener("numba:compile", listener):
+        yield listener

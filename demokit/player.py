@@ -8,22 +8,33 @@ draws it; only the overlay and the error box are drawn on the screen above it.
 
 Hot reload keeps the last good version: a script that fails to load, or an effect that
 fails to set up or draw, leaves the previous demo running and shows the error on screen
-until a save fixes it. Every key action is logged as one line (``pause t=3.2166``) with
-the time written exactly (``repr``), so a script watching stdout knows what is shown.
+until a save fixes it. A reload counts as good only once its frames draw: it is drawn at
+the current time and at each clip's start, middle and end before it replaces the running
+version, and the version it replaced is kept, so a draw that fails later still (at a time
+those checks missed) swaps the last good version back in. A plugin's ``sys.exit()`` is
+such a failure too, never the player's exit.
+
+:func:`play` prepares every kernel the script needs before the music starts (a progress
+bar in the window and on the terminal when numba really compiles: the first run only).
+Every key action is logged as one line (``pause t=3.2166``) with the time written exactly
+(``repr``), so a script watching stdout knows what is shown.
 """
 
 from __future__ import annotations
 
 import math
+import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from demokit import warmup
 from demokit.clock import Clock, open_clock
 from demokit.errors import InputError, InputErrors
 from demokit.framebuffer import Framebuffer
-from demokit.runner import Runner
+from demokit.plugins import PLUGIN_FAULTS
+from demokit.runner import Runner, sample_times
 from demokit.script import Demo, load_demo
 
 #: Seconds between checks of the watched files for changes.
@@ -41,7 +52,7 @@ def _music_clock(demo: Demo, t: float) -> Clock:
     return open_clock(demo.music, t, demo.tempo)
 
 
-def _error_lines(error: Exception) -> list[str]:
+def _error_lines(error: BaseException) -> list[str]:
     if isinstance(error, InputErrors):
         return [str(e) for e in error.errors]
     if isinstance(error, InputError):
@@ -84,6 +95,24 @@ def grid_step(t: float, tempo, direction: int, bar: bool = False) -> float:
 
 
 @dataclass(frozen=True)
+class Version:
+    """One loaded version of the script: what the player swaps on a reload (and back)."""
+
+    demo: Demo
+    runner: Runner
+    fb: Framebuffer
+
+    @classmethod
+    def of(cls, demo: Demo, runner: Runner | None = None) -> Version:
+        return cls(demo, runner or Runner(demo), Framebuffer(demo.width, demo.height))
+
+    def check(self, t: float) -> None:
+        """Draw time ``t`` and every clip's sample times; raises what a draw raises."""
+        for when in sorted({t, *(s for c in self.demo.clips for s in sample_times(c))}):
+            self.runner.render(when, self.fb)
+
+
+@dataclass(frozen=True)
 class Loop:
     """A clip whose time range the player repeats (key L)."""
 
@@ -95,7 +124,8 @@ class Loop:
 class Player:
     """One demo being played (see the module docstring).
 
-    ``display`` may be None (headless). ``load(path)`` loads the script again on a reload
+    ``display`` may be None (headless). ``runner`` is the demo's runner when the caller made
+    it already (to prepare its kernels first). ``load(path)`` loads the script again on a reload
     (``load_demo`` by default; the command passes its ``--assets``). ``clock_for(demo, t)``
     makes the clock (music by default); ``frame_step`` is what ``,`` and ``.`` move; ``watch_interval`` 0 checks the
     files every step; ``log`` gets one line per key action.
@@ -106,6 +136,7 @@ class Player:
         demo: Demo,
         *,
         display=None,
+        runner: Runner | None = None,
         start: float = 0.0,
         load: Callable[[Path], Demo] = load_demo,
         clock_for: ClockFactory = _music_clock,
@@ -114,12 +145,11 @@ class Player:
         log: Callable[[str], None] = print,
         now: Callable[[], float] = time.monotonic,
     ) -> None:
-        self.demo = demo
-        self.runner = Runner(demo)
+        self.version = Version.of(demo, runner)
+        self.fallback: Version | None = None  # the version a reload replaced, until that reload fails
         self.display = display
         self.load, self.clock_for, self.frame_step, self.log, self.now = load, clock_for, frame_step, log, now
         self.watch_interval = watch_interval
-        self.fb = Framebuffer(demo.width, demo.height)
         self.clock = clock_for(demo, start)
         self._music_stamp = self._stamp(demo.music)
         self.t = self.clock.time()
@@ -131,6 +161,18 @@ class Player:
         self._watched = _snapshot(demo.watch_files)
         self._next_check = now() + watch_interval
         self._last_step: float | None = None
+
+    @property
+    def demo(self) -> Demo:
+        return self.version.demo
+
+    @property
+    def runner(self) -> Runner:
+        return self.version.runner
+
+    @property
+    def fb(self) -> Framebuffer:
+        return self.version.fb
 
     @property
     def paused(self) -> bool:
@@ -173,8 +215,12 @@ class Player:
         try:
             self.runner.render(self.t, self.fb)
             self.draw_errors = []
-        except Exception as e:  # an effect's bug while editing: show it, keep playing
-            self.draw_errors = _error_lines(e)
+        except PLUGIN_FAULTS as e:  # an effect's bug while editing: show it, keep playing
+            if self.fallback is None:
+                self.draw_errors = _error_lines(e)
+            else:
+                self._revert(e)
+                return self._draw()
         if self.display is not None:
             self.display.present(
                 self.fb.pixels, self.fb.palette, self.overlay_lines() if self.overlay else None, self.errors or None
@@ -256,20 +302,37 @@ class Player:
 
     # -- hot reload ----------------------------------------------------------------
     def reload(self) -> bool:
-        """Load the script again; on any error keep the running version and show why."""
-        old = self.demo
+        """Load the script again and check that it draws; on any error keep the running version."""
         try:
-            demo = self.load(old.path)
-            runner = Runner(demo)
-            fb = Framebuffer(demo.width, demo.height)
-            runner.render(self.clock.time(), fb)
-        except Exception as e:  # a broken save must never stop the show
-            self.reload_errors = _error_lines(e)
-            self._watched = _snapshot(list(self._watched))  # retry only after the next save
-            for line in self.reload_errors:
-                self.log(f"reload failed: {line}")
+            new = Version.of(self.load(self.demo.path))
+            new.check(self.clock.time())
+        except PLUGIN_FAULTS as e:  # a broken save must never stop the show
+            self._reject(e, list(self._watched))
             return False
-        self.demo, self.runner, self.fb, self.reload_errors = demo, runner, fb, []
+        self.fallback = self.version
+        self._switch(new)
+        self.log(f"reloaded {new.demo.path}")
+        return True
+
+    def _revert(self, error: BaseException) -> None:
+        """The reloaded version failed to draw after all: the one it replaced plays again."""
+        failed, good = self.version, self.fallback
+        assert good is not None
+        self.fallback = None
+        self._switch(good)
+        self._reject(error, list(failed.demo.watch_files) + list(good.demo.watch_files))
+        self.log(f"back to the last good version of {good.demo.path}")
+
+    def _reject(self, error: BaseException, watched: list[Path]) -> None:
+        self.reload_errors = _error_lines(error)
+        self._watched = _snapshot(watched)  # retry only after the next save
+        for line in self.reload_errors:
+            self.log(f"reload failed: {line}")
+
+    def _switch(self, version: Version) -> None:
+        """Make ``version`` the one playing: its files watched, loop, music and picture size kept in step."""
+        old, demo = self.demo, version.demo
+        self.version, self.reload_errors = version, []
         self._watched = _snapshot(demo.watch_files)
         if self.loop:
             clip = next((c for c in demo.clips if c.name == self.loop.name), None)
@@ -278,8 +341,6 @@ class Player:
             self._restart_clock()
         if self.display is not None:
             self.display.set_picture(demo.width, demo.height, demo.pixel_aspect)
-        self.log(f"reloaded {demo.path}")
-        return True
 
     @staticmethod
     def _stamp(music: Path | None) -> tuple[int, int] | None:
@@ -309,9 +370,14 @@ def play(
     """Play ``demo`` in a window until Esc (raises NoDisplayError without a screen)."""
     from demokit.display import Display
 
+    def log(line: str) -> None:
+        print(line, flush=True)
+
+    runner = Runner(demo)
     display = Display(demo.width, demo.height, demo.pixel_aspect, fullscreen=fullscreen, scale=scale, title=demo.title)
     try:
-        player = Player(demo, display=display, start=start, load=load, log=lambda line: print(line, flush=True))
+        prepare(runner, display, log)
+        player = Player(demo, display=display, runner=runner, start=start, load=load, log=log)
         player.log(
             f"start t={player.t!r} screen={display.size[0]}x{display.size[1]} scale={display.layout.sx}x{display.layout.sy}"
         )
@@ -326,3 +392,34 @@ def play(
     finally:
         display.close()
     return 0
+
+
+def prepare(runner: Runner, display, log: Callable[[str], None]) -> warmup.Prepared:
+    """Compile or load every kernel the demo needs before its clock starts; the bar shows
+    in the window and on the terminal only when something really compiles.
+
+    A clip whose effect fails here is logged and left to fail (and show its error box) when
+    it is drawn, as it would without preparation.
+    """
+    terminal = warmup.TerminalProgress(sys.stderr, "demokit play")
+    demo = runner.demo
+
+    def show(done: int, total: int, what: str) -> None:
+        terminal(done, total, what)
+        if display is not None:
+            pixels, palette = warmup.progress_picture(demo.width, demo.height, done, total)
+            display.present(pixels, palette, [warmup.LABEL, f"{done}/{total}  {what}"])
+            display.poll()  # keep the window responsive while numba works
+
+    def tolerant(step: warmup.Step) -> warmup.Step:
+        def run() -> None:
+            try:
+                step.run()
+            except InputError as e:
+                log(f"prepare failed: {e}")
+
+        return warmup.Step(step.label, run)
+
+    prepared = warmup.prepare([tolerant(s) for s in runner.prepare_steps()], show)
+    terminal.finish(prepared)
+    return prepared

@@ -27,6 +27,10 @@ import pluggy
 from demokit import hookspecs
 from demokit.effect import Effect, Param
 
+#: What plugin code may raise that demokit reports as that plugin's fault instead of dying:
+#: any error, and ``sys.exit()`` (never a silent exit); KeyboardInterrupt still stops demokit.
+PLUGIN_FAULTS = (Exception, SystemExit)
+
 GROUP = "demokit"
 ENV = "DEMOKIT_LOAD_PLUGINS"
 BUILTIN = "builtin"
@@ -110,7 +114,7 @@ def _entry_point_plugins() -> _Loaded:
         try:
             module = ep.load()
             _add(pm, ep.name, module)
-        except Exception as exc:
+        except PLUGIN_FAULTS as exc:
             loaded.failures.append(PluginFailure(ep.name, origin, _describe(exc)))
             continue
         loaded.plugins.append((ep.name, module, origin))
@@ -197,14 +201,14 @@ def registry(script_dir: str | Path | None = None) -> Registry:
         try:
             module = _load_file(path)
             _add(pm, name, module)
-        except Exception as exc:
+        except PLUGIN_FAULTS as exc:
             result.failures.append(PluginFailure(name, origin, _describe(exc)))
             continue
         plugins.append((name, module, origin))
     for name, module, origin in plugins:
         try:
             _register_from(result, pm, name, module, origin)
-        except Exception as exc:
+        except PLUGIN_FAULTS as exc:
             result.failures.append(PluginFailure(name, origin, _describe(exc)))
     return result
 

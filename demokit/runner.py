@@ -4,20 +4,47 @@
 depth, the script's base palette), lets every clip active at ``t`` draw in layer order
 with its parameters evaluated at ``t``, then applies the palette events in script order.
 The player and the renderer both call it, so their frames are identical.
+
+A plugin's fault (an exception or ``sys.exit()`` in its setup or draw) becomes an
+:class:`InputError` naming the clip, its effect and, for a draw, the time.
+:meth:`Runner.prepare_steps` are the steps that reach every kernel before playback
+(see :mod:`demokit.warmup`).
 """
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 from demokit.effect import Context, Effect, Frame
 from demokit.errors import InputError, InputErrors
 from demokit.framebuffer import Framebuffer
+from demokit.plugins import PLUGIN_FAULTS
 from demokit.script import Demo
 from demokit.timeline import Clip, Timeline
+from demokit.warmup import Step
+
+#: Where in a clip :meth:`Runner.prepare_steps` and a reload's check draw: its start, middle and end.
+SAMPLES = (0.0, 0.5, 1.0)
 
 
 def _clip_error(clip: Clip, message: str) -> InputError:
     file, line, column = clip.where or (None, None, None)
     return InputError(f"clip {clip.name!r} ({clip.effect}): {message}", file, line, column)
+
+
+def _fault(clip: Clip, what: str, error: BaseException) -> InputError:
+    """A plugin's exception as the clip's error; its own positioned InputError stays as it is."""
+    if isinstance(error, InputError) and error.file is not None:
+        return error
+    detail = error.message if isinstance(error, InputError) else f"{type(error).__name__}: {error}"
+    return _clip_error(clip, f"{what}: {detail}")
+
+
+def sample_times(clip: Clip, frame_step: float = 1.0 / 60.0) -> list[float]:
+    """The clip's start, middle and last frame (``SAMPLES``), each once."""
+    last = max(clip.start, clip.end - frame_step)
+    return sorted({min(clip.start + f * clip.duration, last) for f in SAMPLES})
 
 
 class Runner:
@@ -31,10 +58,8 @@ class Runner:
         for clip in demo.clips:
             try:
                 self.effects[clip.name] = self._setup(clip)
-            except InputError as e:
-                errors.append(e if e.file is not None else _clip_error(clip, e.message))
-            except Exception as e:  # a plugin's bug must name the clip, not crash the player
-                errors.append(_clip_error(clip, f"effect setup failed: {type(e).__name__}: {e}"))
+            except PLUGIN_FAULTS as e:  # a plugin's bug must name the clip, not crash the player
+                errors.append(_fault(clip, "effect setup failed", e))
         if errors:
             raise InputErrors(errors)
 
@@ -66,15 +91,38 @@ class Runner:
         fb.palette[:] = demo.palette
         beat = demo.tempo.beats(t)
         for clip, params in self.timeline.evaluate(t, beat):
-            local = t - clip.start
             lo, hi = clip.palette_range
             outside = fb.palette.copy()
-            self.effects[clip.name].draw(
-                Frame(fb, t, beat, local, local / clip.duration, clip.duration, params, clip.palette_range)
-            )
+            try:
+                self.effects[clip.name].draw(_frame(fb, clip, t, beat, params))
+            except PLUGIN_FAULTS as e:
+                raise _fault(clip, f"effect draw failed at t={t:.3f}s", e) from None
             fb.palette[:lo] = outside[:lo]  # a clip owns only its palette range
             fb.palette[hi + 1 :] = outside[hi + 1 :]
         palette = fb.palette
         for event in demo.palette_events:
             palette = event.apply(palette, t, beat)
         fb.palette[:] = palette
+
+    def prepare_steps(self, start: float = 0.0, end: float = math.inf) -> list[Step]:
+        """One step per clip shown in [start, end): its effect's ``prepare`` at the clip's sample times."""
+        fb = Framebuffer(self.demo.width, self.demo.height)
+        clips = [c for c in self.demo.clips if c.start < end and c.end > start]
+        return [Step(f"{clip.effect} {clip.name!r}", self._preparer(clip, fb)) for clip in clips]
+
+    def _preparer(self, clip: Clip, fb: Framebuffer):
+        def run() -> None:
+            fb.palette[:] = self.demo.palette
+            beats = [(t, self.demo.tempo.beats(t)) for t in sample_times(clip)]
+            frames = [_frame(fb, clip, t, beat, clip.values(beat)) for t, beat in beats]
+            try:
+                self.effects[clip.name].prepare(frames)
+            except PLUGIN_FAULTS as e:
+                raise _fault(clip, "effect prepare failed", e) from None
+
+        return run
+
+
+def _frame(fb: Framebuffer, clip: Clip, t: float, beat: float, params: dict[str, Any]) -> Frame:
+    local = t - clip.start
+    return Frame(fb, t, beat, local, local / clip.duration, clip.duration, params, clip.palette_range)

@@ -221,7 +221,8 @@ def test_an_effect_that_fails_to_draw_is_shown_not_fatal(tmp_path):
     player.clock.tick()
     player.clock.tick()
     assert player.step()
-    assert player.errors == ["RuntimeError: boom at 1.00"]
+    assert len(player.errors) == 1
+    assert "clip 'boom' (boom): effect draw failed at t=1.000s: RuntimeError: boom at 1.00" in player.errors[0]
     player.step([","])  # back before the failure: drawing works again, the error goes
     assert player.errors == [] and (player.fb.pixels == 9).all()
 
