@@ -45,7 +45,9 @@ class Projection:
             raise ValueError(f"projection needs 0 < near < far, got near={self.near}, far={self.far}")
 
     @classmethod
-    def for_screen(cls, width: int, height: int, fov: float = 60.0, near: float = 0.1, far: float = 1e9) -> Projection:
+    def for_screen(
+        cls, width: int, height: int, fov: float = 60.0, near: float = 0.1, far: float = 1e9
+    ) -> Projection:
         """Square pixels, horizontal field of view ``fov`` degrees, centred on the screen."""
         f = 0.5 * width / np.tan(np.radians(fov) / 2)
         return cls(f, f, width / 2, height / 2, near, far)
