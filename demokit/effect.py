@@ -7,7 +7,6 @@ time always gives the same pixels, in ``play`` and in ``render`` alike.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, ClassVar
@@ -108,16 +107,15 @@ class Effect:
     def setup(self, ctx: Context) -> None:
         """Prepare assets. The default does nothing."""
 
-    def prepare(self, frames: Sequence[Frame]) -> None:
+    def prepare(self, frame: Frame) -> None:
         """Reach every numba kernel ``draw`` will need, before the demo's clock starts.
 
-        The runner calls it once per clip with frames at a few of the clip's times (into a
-        scratch framebuffer); the first run compiles the kernels, later runs load them from
-        the cache. The default draws those frames, which reaches every kernel ``draw`` calls
-        at those times; override it when ``draw`` reaches a kernel only at other times.
+        The runner calls it for each clip with frames at a few of the clip's times (its start,
+        middle and end, into a scratch framebuffer); the first run compiles the kernels, later
+        runs load them from the cache. The default draws the frame, which reaches every kernel
+        ``draw`` calls at that time; override it when ``draw`` reaches a kernel only at others.
         """
-        for frame in frames:
-            self.draw(frame)
+        self.draw(frame)
 
     def draw(self, frame: Frame) -> None:  # pragma: no cover - abstract
         raise NotImplementedError(f"effect {self.name!r} does not implement draw()")

@@ -105,20 +105,25 @@ class Runner:
         fb.palette[:] = palette
 
     def prepare_steps(self, start: float = 0.0, end: float = math.inf) -> list[Step]:
-        """One step per clip shown in [start, end): its effect's ``prepare`` at the clip's sample times."""
+        """One step per clip shown in [start, end): its effect's ``prepare`` at the clip's sample
+        times in that range (the first time it is shown when none is)."""
         fb = Framebuffer(self.demo.width, self.demo.height)
-        clips = [c for c in self.demo.clips if c.start < end and c.end > start]
-        return [Step(f"{clip.effect} {clip.name!r}", self._preparer(clip, fb)) for clip in clips]
+        steps = []
+        for clip in self.demo.clips:
+            if clip.start < end and clip.end > start:
+                times = [t for t in sample_times(clip) if start <= t < end] or [max(clip.start, start)]
+                steps.append(Step(f"{clip.effect} {clip.name!r}", self._preparer(clip, fb, times)))
+        return steps
 
-    def _preparer(self, clip: Clip, fb: Framebuffer):
+    def _preparer(self, clip: Clip, fb: Framebuffer, times: list[float]):
         def run() -> None:
             fb.palette[:] = self.demo.palette
-            beats = [(t, self.demo.tempo.beats(t)) for t in sample_times(clip)]
-            frames = [_frame(fb, clip, t, beat, clip.values(beat)) for t, beat in beats]
-            try:
-                self.effects[clip.name].prepare(frames)
-            except PLUGIN_FAULTS as e:
-                raise _fault(clip, "effect prepare failed", e) from None
+            for t in times:
+                beat = self.demo.tempo.beats(t)
+                try:
+                    self.effects[clip.name].prepare(_frame(fb, clip, t, beat, clip.values(beat)))
+                except PLUGIN_FAULTS as e:
+                    raise _fault(clip, f"effect draw failed at t={t:.3f}s (preparing its kernels)", e) from None
 
         return run
 
