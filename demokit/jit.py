@@ -69,6 +69,17 @@ class _CompileListener(Listener):
         pass
 
 
+class _LockListener(Listener):
+    def __init__(self) -> None:
+        self.count = 0
+
+    def on_start(self, event: Event) -> None:
+        self.count += 1
+
+    def on_end(self, event: Event) -> None:
+        pass
+
+
 @contextmanager
 def watch_compiles(on_compile: Callable[[str], None] = lambda name: None) -> Iterator[_CompileListener]:
     """Count (and report by name) the kernels numba really compiles inside the block.
@@ -78,4 +89,13 @@ def watch_compiles(on_compile: Callable[[str], None] = lambda name: None) -> Ite
     """
     listener = _CompileListener(on_compile)
     with install_listener("numba:compile", listener):
+        yield listener
+
+
+@contextmanager
+def watch_compiles_or_loads() -> Iterator[_LockListener]:
+    """Count numba's compiler-lock entries inside the block: every compile *and* every cache load
+    (what a prepared demo must no longer do once its clock runs)."""
+    listener = _LockListener()
+    with install_listener("numba:compiler_lock", listener):
         yield listener

@@ -65,8 +65,10 @@ class TerminalProgress:
     bar; :meth:`finish` says how many kernels were compiled. Nothing at all when nothing compiled.
     """
 
-    def __init__(self, stream: IO[str] = sys.stderr, prefix: str = "demokit", width: int = 24) -> None:
-        self.stream, self.prefix, self.width = stream, prefix, width
+    def __init__(
+        self, stream: IO[str] = sys.stderr, prefix: str = "demokit", width: int = 24, unit: str = "clip"
+    ) -> None:
+        self.stream, self.prefix, self.width, self.unit = stream, prefix, width, unit
         self.tty = stream.isatty()
         self.started = False
         self._last = ""
@@ -75,7 +77,8 @@ class TerminalProgress:
         if not self.started:
             self.started = True
             if not self.tty:
-                self._write(f"{self.prefix}: {LABEL} for {total} clips (cached for the next run)\n")
+                steps = f"{total} {self.unit}{'' if total == 1 else 's'}"
+                self._write(f"{self.prefix}: {LABEL} for {steps} (cached for the next run)\n")
         if self.tty:
             frac = done / total if total else 1.0
             line = f"{self.prefix}: {LABEL} {frac:4.0%} |{'#' * int(frac * self.width):<{self.width}}| {done}/{total} {what}"
@@ -92,11 +95,11 @@ class TerminalProgress:
         self.stream.flush()
 
 
-def on_terminal(steps: Sequence[Step], stream: IO[str] | None, prefix: str) -> Prepared:
+def on_terminal(steps: Sequence[Step], stream: IO[str] | None, prefix: str, unit: str = "clip") -> Prepared:
     """Prepare ``steps`` with :class:`TerminalProgress` on ``stream`` (None: silently)."""
     if stream is None:
         return prepare(steps, lambda done, total, what: None)
-    terminal = TerminalProgress(stream, prefix)
+    terminal = TerminalProgress(stream, prefix, unit=unit)
     prepared = prepare(steps, terminal)
     terminal.finish(prepared)
     return prepared

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -134,6 +135,7 @@ def run(args) -> int:
         raise UsageError(f"--frame {args.frame:g}: expected a frame in {first}..{last}")
     fb = Framebuffer(width, height)
     renderer.install_palette(fb)
+    _prepare(renderer, fb, [frame] if args.output is not None else [frame, first, (first + last) / 2, last])
     if args.bench is not None:
         return _bench(renderer, fb, args.bench, first, last)
     if args.output is not None:
@@ -149,6 +151,15 @@ def run(args) -> int:
     finally:
         display.close()
     return 0
+
+
+def _prepare(renderer, fb, frames: list[float]) -> None:
+    """Compile (first run) or load the kernels before anything is shown or timed, with
+    "first run only" progress on the terminal when numba really compiles."""
+    from demokit import warmup
+
+    steps = [warmup.Step(f"{renderer.shading} frame {f:g}", lambda f=f: renderer.render(fb, f)) for f in frames]
+    warmup.on_terminal(steps, sys.stderr, "demokit scene", unit="frame")
 
 
 def _check_output(args) -> None:
