@@ -8,7 +8,17 @@ that come with the script (its music) are still found beside it.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from pathlib import Path
+from pathlib import Path, PurePath
+
+#: The files of the 1998 article's data (the DATA folder of PC Underground's 199809.zip,
+#: plus ``derived/`` ASC exports of its .3DS files), which demokit does not ship.
+ARTICLE_FILES = frozenset(
+    name.lower()
+    for name in (
+        "LUDWIG.VUE PCMAG.VUE LUDWIG.3DS PCMAG.3DS LUDWIG.3D TEMPEL.3D DING.3D BODEN.3D KUPPEL.3D "
+        "TEXTURE.BMP BENEDETI.BMP METAL7.BMP SAND.BMP SKY.BMP LUDWIG.ASC PCMAG.ASC"
+    ).split()
+)
 
 
 def resolve(name: str | Path, folders: Sequence[Path]) -> Path:
@@ -25,3 +35,13 @@ def resolve(name: str | Path, folders: Sequence[Path]) -> Path:
         if candidate.exists():
             return candidate
     return folders[-1] / p
+
+
+def missing_hint(name: str | Path) -> str:
+    """For a missing file that belongs to the article's data: which ``--assets`` folder it needs."""
+    if PurePath(name).name.lower() not in ARTICLE_FILES:
+        return ""
+    return (
+        "; it is one of the 1998 article's files, which demokit does not ship: "
+        "give their folder with --assets DIR (the DATA folder of PC Underground's 199809.zip)"
+    )

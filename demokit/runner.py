@@ -14,8 +14,10 @@ A plugin's fault (an exception or ``sys.exit()`` in its setup or draw) becomes a
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any
 
+from demokit import assets
 from demokit.effect import Context, Effect, Frame
 from demokit.errors import InputError, InputErrors
 from demokit.framebuffer import Framebuffer
@@ -34,9 +36,12 @@ def _clip_error(clip: Clip, message: str) -> InputError:
 
 
 def _fault(clip: Clip, what: str, error: BaseException) -> InputError:
-    """A plugin's exception as the clip's error; its own positioned InputError stays as it is."""
+    """A plugin's exception as the clip's error; its own positioned InputError stays as it is,
+    but a file it could not find is named at the clip, with the ``--assets`` folder it needs."""
     if isinstance(error, InputError) and error.file is not None:
-        return error
+        if Path(error.file).exists():
+            return error
+        return _clip_error(clip, f"{error.file}: {error.message}{assets.missing_hint(error.file)}")
     detail = error.message if isinstance(error, InputError) else f"{type(error).__name__}: {error}"
     return _clip_error(clip, f"{what}: {detail}")
 

@@ -189,7 +189,7 @@ class Checker:
         if not path.is_file():
             where = ", ".join(str(f / value) for f in folders[:-1])
             also = f"; also looked in {where}" if where and not Path(value).expanduser().is_absolute() else ""
-            self.error(node, f"{what}: file {value!r} not found (looked for {path}{also})")
+            self.error(node, f"{what}: file {value!r} not found (looked for {path}{also}){assets.missing_hint(value)}")
             return None
         return path
 
