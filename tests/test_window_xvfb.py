@@ -191,3 +191,59 @@ def test_fullscreen_play_shows_the_frame_crisply_and_keys_pause_and_seek(x_displ
         assert player.proc.wait(timeout=20) == 0
     finally:
         stop(player.proc)
+
+
+SLOW_PLUGIN = """
+import time
+from pathlib import Path
+
+from numba import njit
+
+from demokit import Effect, hookimpl
+
+
+class Slow(Effect):
+    \"\"\"Compiles a kernel of its own while preparing, then waits for the test's go-ahead.\"\"\"
+
+    name = "slow"
+
+    def prepare(self, frame):
+        @njit(cache=False)
+        def fresh(x):
+            return x + 1
+
+        fresh(1)
+        go = Path(__file__).parent.parent / "go"
+        deadline = time.monotonic() + 60
+        while not go.exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        self.draw(frame)
+
+    def draw(self, frame):
+        frame.fb.pixels[:] = 3
+
+
+@hookimpl
+def register_effects(register):
+    register(Slow)
+"""
+
+
+def test_the_first_run_shows_a_progress_bar_in_the_window_before_the_demo_starts(x_display, tmp_path):
+    (tmp_path / "plugins").mkdir()
+    (tmp_path / "plugins" / "slow.py").write_text(SLOW_PLUGIN)
+    script = tmp_path / "demo.yaml"
+    script.write_text(SCRIPT.replace("effect: plasma", "effect: slow").replace(", params: {speed: 1}", ""))
+    player = Player(script, x_display)
+    try:
+        frame = np.array([90, 90, 110], np.uint8)  # the bar's frame: still empty while its one clip prepares
+        shows_bar = lambda: (player.screenshot()[SCREEN[1] // 2] == frame).all(axis=1).sum() > SCREEN[0] // 2  # noqa: E731
+        wait_for(shows_bar, "the progress bar in the window")
+        assert player.lines.empty(), "the demo started before its kernels were ready"
+        (tmp_path / "go").touch()
+        player.expect("start")
+        player.key("Escape")
+        assert player.proc.wait(timeout=20) == 0
+        assert "first run only: compiling kernels" in player.proc.stderr.read()
+    finally:
+        stop(player.proc)
