@@ -57,11 +57,13 @@ class Venv:
         assert done.returncode == 0, f"{' '.join(cmd)} failed ({done.returncode}):\n{done.stdout}\n{done.stderr}"
         return done.stdout
 
-    def install_and_render(self, out: Path) -> None:
-        """``pip install . && demokit play``, with a short headless render standing in for play."""
+    def install_and_render(self, folder: Path) -> None:
+        """``pip install . && demokit play``, with a short headless render standing in for play:
+        to mp4, as the README shows (a plain install includes video)."""
         self.run("pip", "install", "-q", ".")
-        self.run("demokit", "render", "-o", str(out), "--end", "0.05", "--fps", "20", cwd=out.parent)
-        assert sorted(p.name for p in out.iterdir()) == ["frame_000000.png"]
+        folder.mkdir()
+        self.run("demokit", "render", "-o", "demo.mp4", "--end", "0.25", "--fps", "20", cwd=folder)
+        assert (folder / "demo.mp4").stat().st_size > 1000
 
     def install_editable_and_test(self) -> None:
         """``pip install -e '.[test]' && python -m pytest -q`` (on one quick test file)."""
