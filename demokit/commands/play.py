@@ -1,13 +1,16 @@
 """Play a demo fullscreen, in sync with its music, reloading it when a file is saved.
 
 Keys: Esc quit, Space pause, Left/Right seek a beat (Shift: a bar), comma/period step a
-frame, L loop the current clip, F11 or Alt+Enter toggle fullscreen, Tab overlay, R reload.
-Each key action is printed as one line (e.g. "pause t=3.21 bar=1:2.42").
+frame, PgUp/PgDn previous/next marker, L loop the current clip, F11 or Alt+Enter toggle
+fullscreen, Tab overlay, R reload. Each key action is printed as one line (e.g.
+"pause t=3.21 bar=1:2.42"). The first run after an install compiles the kernels before
+the music starts, with a progress bar ("first run only").
 
 examples:
   demokit play                      (the bundled default demo)
   demokit play demo.yaml --window --scale 3
   demokit play demo.yaml --start 8:0
+  demokit play demo.yaml --start drop      (a marker's name)
 """
 
 from __future__ import annotations
