@@ -1,13 +1,16 @@
 """Play a demo fullscreen, in sync with its music, reloading it when a file is saved.
 
 Keys: Esc quit, Space pause, Left/Right seek a beat (Shift: a bar), comma/period step a
-frame, L loop the current clip, F11 or Alt+Enter toggle fullscreen, Tab overlay, R reload.
-Each key action is printed as one line (e.g. "pause t=3.21 bar=1:2.42").
+frame, PgUp/PgDn previous/next marker, L loop the current clip, F11 or Alt+Enter toggle
+fullscreen, Tab overlay, R reload. Each key action is printed as one line (e.g.
+"pause t=3.21 bar=1:2.42"). The first run after an install compiles the kernels before
+the music starts, with a progress bar ("first run only").
 
 examples:
   demokit play                      (the bundled default demo)
   demokit play demo.yaml --window --scale 3
   demokit play demo.yaml --start 8:0
+  demokit play demo.yaml --start drop      (a marker's name)
 """
 
 from __future__ import annotations
@@ -16,7 +19,6 @@ import argparse
 import sys
 
 from demokit import scriptargs
-from demokit.commands.render import demo_time
 
 
 def _scale(text: str) -> int:
@@ -31,7 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--scale", type=_scale, help="screen pixels per framebuffer pixel (default: the largest that fits)"
     )
-    parser.add_argument("--start", help="start time (script notation: 12.5, 16b, 4:0, 128r)")
+    parser.add_argument("--start", help="start time: script notation (12.5, 16b, 4:0, 128r) or a marker's name")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -42,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     demo = scriptargs.load(args)
     for warning in demo.warnings:
         print(f"demokit: warning: {warning}", file=sys.stderr)
-    start = demo_time(args.start, demo, "--start") or 0.0
+    start = scriptargs.demo_time(args.start, demo, "--start") or 0.0
     try:
         return play(
             demo,
