@@ -9,7 +9,7 @@ from demokit import atomic, cli, plugins
 from demokit.convert import importers, output
 from demokit.convert.importers import Imported, Importer, registry
 from demokit.convert.run import convert
-from demokit.errors import UsageError
+from demokit.errors import InputError, UsageError
 from demokit.formats.model import Vue
 from demokit.hookspecs import hookimpl
 
@@ -48,7 +48,7 @@ def test_a_failed_write_leaves_nothing_behind(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(atomic.os, "replace", boom)
-    with pytest.raises(OSError):
+    with pytest.raises(InputError, match="cannot write: disk full"):
         output.write_atomic(out, "text")
     assert list(tmp_path.iterdir()) == []
 

@@ -304,7 +304,7 @@ def test_counts_that_do_not_match(good: str) -> None:
         ("Falloff size: 35.5 degrees\r\n", "", "Falloff"),
         ("Target: X:0 Y:0 Z:0\r\n", "", "no Target"),
         ("Camera (35mm)", "Camera (35)", "Camera (LENSmm)"),
-        ("Camera (35mm)", "Camera (-35mm)", "positive"),
+        ("Camera (35mm)", "Camera (-35mm)", "out of range"),
         ('Named object: "quad"\r\n', "", "without a Named object"),
         ("Mapped\r\n", "Mapped\r\nMapped\r\n", "out of place"),
         ("U:-0.5     V:0", "", "no U: V:"),

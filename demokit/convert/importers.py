@@ -30,6 +30,7 @@ from demokit.convert.keyfile import load_keyfile
 from demokit.convert.keyframer import to_vue
 from demokit.convert.threeds import load_3ds
 from demokit.errors import InputError, UsageError
+from demokit.formats._io import read_text
 from demokit.formats.asc import parse_asc
 from demokit.formats.model import Scene, Vue
 from demokit.hookspecs import hookimpl
@@ -67,13 +68,6 @@ class Importer:
         raise NotImplementedError
 
 
-def _read_text(path: Path) -> str:
-    try:
-        return path.read_bytes().decode("latin-1")
-    except OSError as e:
-        raise InputError(f"cannot read: {e.strerror}", path) from None
-
-
 class AscImporter(Importer):
     name = "asc"
     description = "3D Studio ASC export; one file → a one-frame VUE, several (walk0000.asc …) → an animation"
@@ -85,7 +79,7 @@ class AscImporter(Importer):
         scenes = []
         for p in ordered:
             try:
-                scenes.append((p, parse_asc(_read_text(p))))
+                scenes.append((p, parse_asc(read_text(p))))
             except InputError as e:
                 raise e.at(p) from None
         vue, notes = sequence_to_vue(scenes)

@@ -28,7 +28,7 @@ import numpy as np
 from demokit import spline
 from demokit.convert.threeds import NO_PARENT, Node, RawTrack, ThreeDS
 from demokit.errors import InputError
-from demokit.formats.model import Light, Transform, Viewport, Vue, VueFrame
+from demokit.formats.model import MAX_FPS, MAX_FRAMES, Light, Transform, Viewport, Vue, VueFrame
 
 #: 3D Studio's keyframer runs at 30 frames per second.
 KEYFRAMER_FPS = 30.0
@@ -212,10 +212,16 @@ def to_vue(scene: ThreeDS, file=None, fps: float | None = None) -> Vue:
     ks = KeyframerScene(scene, file)
     if fps is None or fps == KEYFRAMER_FPS:
         return Vue([ks.frame(n) for n in range(kf.start, kf.end + 1)], version=201)
-    if not fps > 0:
-        raise InputError(f"frames per second must be positive, got {fps:g}")
+    if not 0 < fps <= MAX_FPS:
+        raise InputError(f"frames per second must be above 0 and at most {MAX_FPS}, got {fps:g}")
     step = KEYFRAMER_FPS / fps
     count = int(math.floor((kf.end - kf.start) / step + 1e-9)) + 1
+    if count > MAX_FRAMES:
+        raise InputError(
+            f"the keyframer segment (frames {kf.start} to {kf.end}) at {fps:g} fps makes {count} frames, "
+            f"more than {MAX_FRAMES}",
+            file,
+        )
     first = round(kf.start / step)
     return Vue([ks.frame(first + k, kf.start + k * step) for k in range(count)], version=201)
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from demokit import atomic
-from demokit.errors import UsageError
+from demokit.errors import InputError, UsageError
 
 
 def check_output(output: Path, inputs: list[Path], force: bool) -> None:
@@ -27,5 +27,9 @@ def check_output(output: Path, inputs: list[Path], force: bool) -> None:
 
 
 def write_atomic(output: Path, text: str, encoding: str = "latin-1") -> None:
-    """Write ``text`` (its line ends as given) to ``output`` via a temporary file + rename."""
-    atomic.write_bytes(output, text.encode(encoding, errors="replace"))
+    """Write ``text`` (its line ends as given) to ``output`` via a temporary file + rename;
+    a folder that refuses it (read-only, full disk) is one error line naming the file."""
+    try:
+        atomic.write_bytes(output, text.encode(encoding, errors="replace"))
+    except OSError as e:
+        raise InputError(f"cannot write: {e.strerror or e}", output) from None

@@ -12,7 +12,8 @@ from demokit.convert.asc_writer import write_asc
 from demokit.convert.importers import Imported, Options, importer_for
 from demokit.convert.output import check_output, write_atomic
 from demokit.convert.vue_writer import write_vue
-from demokit.errors import UsageError
+from demokit.errors import InputError, UsageError
+from demokit.formats.model import MAX_FPS
 
 WRITERS = {".vue": "an animation", ".asc": "a scene of meshes"}
 
@@ -34,11 +35,16 @@ def convert(inputs: list[Path], output: Path, force: bool = False, fps: float | 
     """Convert ``inputs`` into ``output``; returns the importer's notes for the user."""
     if not inputs:
         raise UsageError("no input files")
-    if fps is not None and not fps > 0:
-        raise UsageError(f"--fps must be positive, got {fps:g}")
+    if fps is not None and not 0 < fps <= MAX_FPS:
+        raise UsageError(f"--fps {fps:g}: expected frames per second above 0 and at most {MAX_FPS:g}")
     check_output(output, inputs, force)
     importer = importer_for(inputs)
     imported = importer.read(inputs, Options(fps=fps))
-    text = render(imported, output.suffix.lower(), ", ".join(str(p) for p in inputs[:2]))
+    try:
+        text = render(imported, output.suffix.lower(), ", ".join(str(p) for p in inputs[:2]))
+    except InputError as e:
+        if e.file is not None:
+            raise
+        raise InputError(f"{e.message} (converting to {output})", inputs[0]) from None
     write_atomic(output, text)
     return imported.notes

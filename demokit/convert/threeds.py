@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from demokit.errors import InputError
-from demokit.formats.model import Camera, Light, Mesh, Scene
+from demokit.formats._io import read_bytes
+from demokit.formats.model import MAX_FRAMES, Camera, Light, Mesh, Scene, camera_problem, coordinate_problem
 
 # Chunk ids (names as in the 3D Studio developer notes of the time).
 MAIN, EDITOR, KEYFRAMER = 0x4D4D, 0x3D3D, 0xB000
@@ -235,6 +236,9 @@ def _object(r: _Reader, name: str, s: int, e: int, out: ThreeDS) -> None:
             out.scene.lights.append(light)
         elif cid == CAMERA:
             v = r.floats(cs, 8, ce, "a camera")
+            problem = "its numbers are not finite" if not np.isfinite(v).all() else camera_problem(v[:3], v[3:6], v[7])
+            if problem is not None:
+                raise r.fail(cs, f"camera {name!r}: {problem}")
             out.scene.cameras.append(Camera(name, v[:3], v[3:6], float(v[6]), float(v[7])))
 
 
@@ -247,8 +251,10 @@ def _trimesh(r: _Reader, name: str, s: int, e: int) -> tuple[Mesh, np.ndarray]:
     materials: list[str] = []
     face_material: np.ndarray | None = None
     smoothing: np.ndarray | None = None
+    faces_at = vertices_at = s
     for cid, cs, ce in r.chunks(s, e):
         if cid == VERTICES:
+            vertices_at = cs + 2
             (n,) = r.unpack("<H", cs, ce, "a vertex count")
             vertices = r.floats(cs + 2, 3 * n, ce, f"{n} vertices").reshape(n, 3)
         elif cid == UVS:
@@ -257,6 +263,7 @@ def _trimesh(r: _Reader, name: str, s: int, e: int) -> tuple[Mesh, np.ndarray]:
         elif cid == MESH_MATRIX:
             matrix = r.floats(cs, 12, ce, "a mesh matrix").reshape(4, 3)
         elif cid == FACES:
+            faces_at = cs + 2
             (n,) = r.unpack("<H", cs, ce, "a face count")
             r.need(cs + 2, 8 * n, ce, f"{n} faces")
             raw = np.frombuffer(r.data, "<u2", 4 * n, cs + 2).reshape(n, 4)
@@ -279,8 +286,17 @@ def _trimesh(r: _Reader, name: str, s: int, e: int) -> tuple[Mesh, np.ndarray]:
                     r.need(ss, 4 * n, se, f"smoothing groups of {n} faces")
                     smoothing = np.frombuffer(r.data, "<u4", n, ss).copy()
     if len(faces) and faces.max() >= len(vertices):
-        raise InputError(
-            f"object {name!r}: a face uses vertex {faces.max()}, but there are {len(vertices)} vertices", r.file
+        face = int(np.flatnonzero((faces >= len(vertices)).any(axis=1))[0])
+        raise r.fail(
+            faces_at + 8 * face,
+            f"object {name!r}: face {face} uses vertex {faces[face].max()}, but there are {len(vertices)} vertices",
+        )
+    bad = coordinate_problem(vertices)
+    if bad is not None:
+        raise r.fail(
+            vertices_at + 4 * bad,
+            f"object {name!r}: vertex {bad // 3} has {'XYZ'[bad % 3]} = {vertices.flat[bad]:g}, out of range "
+            "(coordinates must be finite and within ±1e7)",
         )
     if uv is not None and len(uv) != len(vertices):
         uv = None
@@ -294,6 +310,11 @@ def _keyframer(r: _Reader, s: int, e: int, kf: Keyframer) -> None:
     for cid, cs, ce in r.chunks(s, e):
         if cid == SEGMENT:
             kf.start, kf.end = r.unpack("<II", cs, ce, "the keyframer segment")
+            if kf.end - kf.start >= MAX_FRAMES:
+                raise r.fail(
+                    cs,
+                    f"the keyframer segment runs from frame {kf.start} to {kf.end}: more than {MAX_FRAMES} frames",
+                )
         elif cid in NODE_KINDS:
             kf.nodes.append(_node(r, NODE_KINDS[cid], cs, ce, len(kf.nodes)))
 
@@ -341,8 +362,4 @@ def _track(r: _Reader, s: int, e: int, size: int | None, what: str) -> RawTrack:
 def load_3ds(path: str | Path) -> ThreeDS:
     """Read and parse a .3DS file."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as e:
-        raise InputError(f"cannot read: {e.strerror}", path) from None
-    return parse_3ds(data, path)
+    return parse_3ds(read_bytes(path), path)

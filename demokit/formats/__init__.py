@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from demokit.errors import InputError
-from demokit.formats._io import read_bytes
+from demokit.formats._io import read_bytes, read_text
 from demokit.formats.asc import parse_asc
 from demokit.formats.bmp import parse_bmp
 from demokit.formats.image import load_texture
@@ -46,16 +46,12 @@ __all__ = [
 ]
 
 
-def _parse(path: Path, parse: Callable[[bytes], object]):
+def _parse(path: Path, parse: Callable, read: Callable[[Path], object] = read_text):
+    """``parse`` of the file's text (or bytes, with ``read=read_bytes``), errors naming the file."""
     try:
-        return parse(read_bytes(path))
+        return parse(read(path))
     except InputError as e:
         raise e.at(path) from None
-
-
-def _text(data: bytes) -> str:
-    # 3D Studio wrote DOS code pages; latin-1 maps every byte, so names survive unchanged.
-    return data.decode("latin-1")
 
 
 def load_scene(path: str | Path) -> Scene:
@@ -63,9 +59,9 @@ def load_scene(path: str | Path) -> Scene:
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".asc":
-        scene = _parse(path, lambda data: parse_asc(_text(data)))
+        scene = _parse(path, parse_asc)
     elif suffix == ".3d":
-        scene = Scene(meshes=[_parse(path, lambda data: parse_3d(_text(data), path.stem))])
+        scene = Scene(meshes=[_parse(path, lambda text: parse_3d(text, path.stem))])
     else:
         raise InputError(f"not a scene file: expected .asc or .3d, got {path.suffix or 'no suffix'!r}", file=path)
     scene.source = path
@@ -75,7 +71,7 @@ def load_scene(path: str | Path) -> Scene:
 def load_vue(path: str | Path) -> Vue:
     """A VUE animation."""
     path = Path(path)
-    vue = _parse(path, lambda data: parse_vue(_text(data)))
+    vue = _parse(path, parse_vue)
     vue.source = path
     return vue
 
@@ -94,9 +90,9 @@ def load(path: str | Path) -> Scene | Vue | Mesh | tuple[np.ndarray, np.ndarray]
     if suffix == ".vue":
         return load_vue(path)
     if suffix == ".3d":
-        return _parse(path, lambda data: parse_3d(_text(data), path.stem))
+        return _parse(path, lambda text: parse_3d(text, path.stem))
     if suffix == ".bmp":
-        return _parse(path, parse_bmp)
+        return _parse(path, parse_bmp, read_bytes)
     if suffix in IMAGE_SUFFIXES:
         return load_texture(path)
     raise InputError(

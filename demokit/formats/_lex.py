@@ -7,7 +7,10 @@ that runs only once something is wrong and has to be pinned to a line and column
 from __future__ import annotations
 
 import functools
+import math
 import re
+
+import numpy as np
 
 from demokit.errors import InputError
 
@@ -17,6 +20,9 @@ INT = r"[-+]?\d+"
 NUM_RE = re.compile(NUM)
 INT_RE = re.compile(INT)
 _TOKEN = re.compile(r"\S*")
+#: Whole numbers with more digits than this cannot be a count or an index; int_array caps them
+#: (numpy's int64 conversion would overflow on 2**63).
+_MAX_DIGITS = 15
 
 
 def normalise_newlines(text: str) -> str:
@@ -36,9 +42,14 @@ def line_at(text: str, offset: int, first_line: int = 1) -> tuple[int, int]:
 def number(token: str, what: str, line: int, column: int, integer: bool = False) -> float | int:
     """``token`` as a number, or an InputError saying what was expected where."""
     pattern = INT_RE if integer else NUM_RE
-    if pattern.fullmatch(token):
-        return int(token) if integer else float(token)
     kind = "a whole number" if integer else "a number"
+    if pattern.fullmatch(token):
+        if integer and len(token.lstrip("+-")) > _MAX_DIGITS:
+            raise InputError(f"{what}: {token[:20]}… ({len(token)} digits) is too large", line=line, column=column)
+        value = int(token) if integer else float(token)
+        if not math.isfinite(value):
+            raise InputError(f"{what}: {token[:20]} is too large, expected a finite number", line=line, column=column)
+        return value
     if not token:
         raise InputError(f"{what}: expected {kind}, the line ends here (truncated file?)", line=line, column=column)
     raise InputError(f"{what}: expected {kind}, got {token!r}", line=line, column=column)
@@ -70,6 +81,22 @@ def keyed_numbers(
         values.append(number(token, f"{what}, {key}", line, m.end() + 1, integer))
         pos = m.end() + len(token)
     return values, pos
+
+
+def value_column(text: str, key: str) -> int:
+    """1-based column of the value after ``KEY:`` (or ``KEY=``) in a line, 1 when the key is absent."""
+    m = re.search(rf"\b{re.escape(key)}[ \t]*[:=][ \t]*", text, re.IGNORECASE)
+    return m.end() + 1 if m else 1
+
+
+def int_array(digits: np.ndarray) -> np.ndarray:
+    """Strings of digits as int64; a string too long for any index becomes 10**15, which every
+    range check then refuses (the message quotes the text, not this stand-in)."""
+    digits = np.asarray(digits, dtype=str)
+    too_long = np.char.str_len(digits) > _MAX_DIGITS
+    if too_long.any():
+        digits = np.where(too_long, "1" + "0" * _MAX_DIGITS, digits)
+    return digits.astype(np.int64)
 
 
 def last_content_line(text: str) -> int:

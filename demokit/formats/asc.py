@@ -15,9 +15,26 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from demokit.errors import InputError
-from demokit.formats._lex import hint_truncation, keyed_numbers, last_content_line, normalise_newlines, number
+from demokit.formats._lex import (
+    hint_truncation,
+    keyed_numbers,
+    last_content_line,
+    normalise_newlines,
+    number,
+    value_column,
+)
 from demokit.formats.asc_lists import SKIP, XYZ, Region, expect_end, parse_faces, parse_vertices
-from demokit.formats.model import Camera, Light, Mesh, Scene
+from demokit.formats.model import (
+    MAX_COORDINATE,
+    MAX_LENS_MM,
+    MIN_LENS_MM,
+    Camera,
+    Light,
+    Mesh,
+    Scene,
+    camera_problem,
+    coordinate_problem,
+)
 
 _BULK = r"[ \t]*(?:vertex[ \t]+\d|face[ \t]+\d|material[ \t]*:|smoothing[ \t]*:)"
 _HEAD = re.compile(rf"^(?!{_BULK})(?!{SKIP}).+$", re.IGNORECASE | re.MULTILINE)
@@ -39,6 +56,7 @@ class _MeshBuild:
 class _LightBuild:
     name: str
     values: dict = field(default_factory=dict)
+    lines: dict = field(default_factory=dict)  # the line each value was read from
 
 
 @dataclass
@@ -46,6 +64,7 @@ class _CameraBuild:
     name: str
     lens: float
     values: dict = field(default_factory=dict)
+    lines: dict = field(default_factory=dict)
 
 
 def parse_asc(text: str) -> Scene:
@@ -126,8 +145,12 @@ class _Parser:
             raise InputError(f"expected Camera (LENSmm), got {text.strip()!r}", line=line, column=end + 1)
         lens = number(m.group(1), "Camera lens in mm", line, m.start(1) + 1)
         expect_end(text, m.end(), line, "Camera")
-        if lens <= 0:
-            raise InputError(f"Camera lens must be positive, got {lens:g} mm", line=line, column=m.start(1) + 1)
+        if not MIN_LENS_MM <= lens <= MAX_LENS_MM:
+            raise InputError(
+                f"Camera lens {m.group(1)} mm is out of range: expected {MIN_LENS_MM:g} to {MAX_LENS_MM:g} mm",
+                line=line,
+                column=m.start(1) + 1,
+            )
         self._start(line, "Camera", lambda name: _CameraBuild(name, lens))
 
     def _stage(self, text: str, line: int, end: int) -> None:
@@ -149,6 +172,13 @@ class _Parser:
         label = " ".join(text[:end].split())[:-1].capitalize()
         xyz, stop = keyed_numbers(text, line, end, XYZ, label)
         expect_end(text, stop, line, label)
+        bad = coordinate_problem(np.array(xyz))
+        if bad is not None:
+            raise InputError(
+                f"{label}: {XYZ[bad]}: {xyz[bad]:g} is out of range; coordinates must lie within ±{MAX_COORDINATE:g}",
+                line=line,
+                column=value_column(text, XYZ[bad]),
+            )
         key = {"Target": "target", "Spotlight to": "target"}.get(label, "position")
         kind = _LightBuild if label == "Spotlight to" else _CameraBuild if label == "Target" else None
         self._set(kind, key, np.array(xyz), line, label)
@@ -195,6 +225,7 @@ class _Parser:
         if key in block.values:
             raise InputError(f'second {label}: line for "{block.name}"', line=line, column=1)
         block.values[key] = value
+        block.lines[key] = line
 
     # -- vertex and face lists ------------------------------------------------------
     def _region(self, region: Region) -> None:
@@ -256,6 +287,9 @@ class _Parser:
         elif isinstance(block, _CameraBuild):
             self._require(block, ("position", "target"), where, line)
             v = block.values
+            problem = camera_problem(v["position"], v["target"], None)
+            if problem is not None:
+                raise InputError(f'object "{block.name}": {problem}', line=block.lines["target"], column=1)
             self.scene.cameras.append(Camera(block.name, v["position"], v["target"], v.get("roll", 0.0), block.lens))
 
     @staticmethod

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from demokit.errors import InputError
-from demokit.formats._lex import NUM, keyed_numbers, line_at
+from demokit.formats._lex import NUM, int_array, keyed_numbers, line_at, value_column
+from demokit.formats.model import MAX_COORDINATE, coordinate_problem
 
 _F = re.IGNORECASE | re.MULTILINE
 #: Blank lines and the printer's "Page N" footers, skipped wherever they are.
@@ -114,13 +115,14 @@ class Region:
                 column=1,
             )
 
-    def check_numbering(self, numbers: np.ndarray, what: str, name: str, rows: np.ndarray | None = None) -> None:
-        wrong = np.flatnonzero(numbers != np.arange(numbers.size))
+    def check_numbering(self, digits: np.ndarray, what: str, name: str, rows: np.ndarray | None = None) -> None:
+        """Items are numbered 0, 1, 2, …; ``digits`` are the numbers as written."""
+        wrong = np.flatnonzero(int_array(digits) != np.arange(digits.size))
         if wrong.size:
             i = int(wrong[0])
             line, _ = self.content(i if rows is None else int(rows[i]))
             raise InputError(
-                f'{what} {numbers[i]} of object "{name}" is out of order: expected {what} {i}', line=line, column=1
+                f'{what} {digits[i]} of object "{name}" is out of order: expected {what} {i}', line=line, column=1
             )
 
 
@@ -133,7 +135,7 @@ def parse_vertices(
     if nv == 0:
         return np.zeros((0, 3)), None
     arr = np.array(rows)
-    region.check_numbering(arr[:, 0].astype(np.int64), "Vertex", name)
+    region.check_numbering(arr[:, 0], "Vertex", name)
     has_uv = arr[:, 4] != ""
     if not has_uv.all() and (mapped or has_uv.any()):
         row = int(np.flatnonzero(~has_uv)[0])
@@ -142,7 +144,18 @@ def parse_vertices(
             f'vertex {row} of mapped object "{name}" has no U: V:', line=line, column=len(text.rstrip()) + 1
         )
     uv = arr[:, 4:6].astype(np.float64) if has_uv.all() else None
-    return arr[:, 1:4].astype(np.float64), uv
+    vertices = arr[:, 1:4].astype(np.float64)
+    bad = coordinate_problem(vertices)
+    if bad is not None:
+        row, axis = divmod(bad, 3)
+        line, text = region.content(row)
+        raise InputError(
+            f'vertex {row} of object "{name}": {XYZ[axis]}: {arr[row, 1 + axis]} is out of range; coordinates '
+            f"must lie within ±{MAX_COORDINATE:g}",
+            line=line,
+            column=value_column(text, XYZ[axis]),
+        )
+    return vertices, uv
 
 
 def parse_faces(region: Region, name: str, nv: int, nf: int, header_line: int) -> FaceList:
@@ -157,13 +170,13 @@ def parse_faces(region: Region, name: str, nv: int, nf: int, header_line: int) -
     for mask, what in ((is_mat, "Material"), (is_smooth, "Smoothing")):
         _check_one_per_face(region, np.flatnonzero(mask), owner, what, name)
     faces_arr = arr[is_face]
-    region.check_numbering(faces_arr[:, _NUMBER].astype(np.int64), "Face", name, face_rows)
-    faces = faces_arr[:, _CORNERS].astype(np.int64)
+    region.check_numbering(faces_arr[:, _NUMBER], "Face", name, face_rows)
+    faces = int_array(faces_arr[:, _CORNERS])
     bad = np.flatnonzero((faces >= nv).any(axis=1))
     if bad.size:
-        _index_error(region, name, nv, int(bad[0]), faces[bad[0]], int(face_rows[bad[0]]))
+        _index_error(region, name, nv, int(bad[0]), faces[bad[0]], faces_arr[bad[0], _CORNERS], int(face_rows[bad[0]]))
     flags = faces_arr[:, _FLAGS]
-    visible = np.where(flags == "", "1", flags).astype(np.int64) != 0
+    visible = int_array(np.where(flags == "", "1", flags)) != 0
     names = arr[is_mat, _MAT_NAME].tolist()
     materials = list(dict.fromkeys(names))
     index = {m: i for i, m in enumerate(materials)}
@@ -187,16 +200,17 @@ def _check_one_per_face(region: Region, rows: np.ndarray, owner: np.ndarray, wha
         raise InputError(f'{what} line {reason} in object "{name}"', line=line, column=1)
 
 
-def _index_error(region: Region, name: str, nv: int, face: int, corners: np.ndarray, row: int) -> None:
+def _index_error(
+    region: Region, name: str, nv: int, face: int, corners: np.ndarray, written: np.ndarray, row: int
+) -> None:
     line, text = region.content(row)
     corner = int(np.flatnonzero(corners >= nv)[0])
     key = ABC[corner]
-    m = re.search(rf"\b{key}[ \t]*:[ \t]*", text, re.IGNORECASE)
     raise InputError(
-        f'face {face} of object "{name}": {key}:{corners[corner]} is out of range, the object has '
+        f'face {face} of object "{name}": {key}:{written[corner]} is out of range, the object has '
         f"{nv} vertices (0..{nv - 1})",
         line=line,
-        column=m.end() + 1,
+        column=value_column(text, key),
     )
 
 
@@ -204,7 +218,7 @@ def _smoothing_mask(region: Region, groups: str, row: int, name: str) -> int:
     """Bit g-1 for each group g of a ``Smoothing:  1, 10`` list."""
     mask = 0
     for g in re.findall(r"\d+", groups):
-        if not 1 <= int(g) <= 32:
+        if len(g) > 2 or not 1 <= int(g) <= 32:
             line, text = region.content(row)
             raise InputError(
                 f'Smoothing group {g} in object "{name}" is out of range: groups are 1..32',

@@ -13,8 +13,8 @@ import re
 import numpy as np
 
 from demokit.errors import InputError
-from demokit.formats._lex import INT, NUM, number
-from demokit.formats.model import Mesh
+from demokit.formats._lex import INT, NUM, int_array, number
+from demokit.formats.model import MAX_COORDINATE, Mesh, coordinate_problem
 
 _SECTION_NUMBERS = {"vertex": (3, NUM), "uv": (2, NUM), "face": (4, INT)}
 _SEP = r"[ \t]+"
@@ -56,6 +56,16 @@ def parse_3d(text: str, name: str = "mesh") -> Mesh:
             column=1,
         )
     arrays = {kind: _section(lines[start : start + n], kind) for kind, start, n in sections}
+    bad_value = coordinate_problem(arrays["vertex"])
+    if bad_value is not None:
+        row, axis = divmod(bad_value, 3)
+        line, text_ = lines[1 + row]
+        raise InputError(
+            f"vertex {row}: {'xyz'[axis]} {text_.split()[axis]} is out of range; coordinates must lie within "
+            f"±{MAX_COORDINATE:g}",
+            line=line,
+            column=[m.start() + 1 for m in re.finditer(r"\S+", text_)][axis],
+        )
     # The 1998 engine wound faces clockwise; Mesh follows 3D Studio (A→B→C counter-clockwise
     # seen from outside), so b and c swap: LUDWIG.3D then equals derived/LUDWIG.ASC face for face.
     faces = arrays["face"][:, [0, 2, 1]]
@@ -88,9 +98,10 @@ def _section(rows: list[tuple[int, str]], kind: str) -> np.ndarray:
     for line, text in rows:
         if pattern.fullmatch(text) is None:
             _explain(line, text, kind, count)
-    values = " ".join(text for _, text in rows).split()
-    dtype = np.int64 if kind == "face" else np.float64
-    return np.array(values, dtype=dtype).reshape(len(rows), count) if rows else np.zeros((0, count), dtype)
+    if not rows:
+        return np.zeros((0, count), np.int64 if kind == "face" else np.float64)
+    values = np.array(" ".join(text for _, text in rows).split()).reshape(len(rows), count)
+    return int_array(values) if kind == "face" else values.astype(np.float64)
 
 
 def _explain(line: int, text: str, kind: str, count: int) -> None:

@@ -15,6 +15,35 @@ import numpy as np
 HALF_FILM_DIAGONAL_MM = 21.6
 
 
+#: Limits every reader enforces, so a corrupt file is refused where it is wrong instead of
+#: failing later in the camera maths (3D Studio's own world is far smaller than this).
+MAX_COORDINATE = 1e7
+MIN_LENS_MM, MAX_LENS_MM = 1.0, 1e5
+#: The most frames an animation may hold (55 minutes at 30 fps).
+MAX_FRAMES = 100_000
+#: The highest frame rate an animation is resampled to.
+MAX_FPS = 1000.0
+
+
+def coordinate_problem(values: np.ndarray) -> int | None:
+    """The flat index of the first value that is not finite or beyond ±MAX_COORDINATE, or None."""
+    bad = np.flatnonzero(~(np.abs(np.asarray(values, dtype=np.float64)) <= MAX_COORDINATE))
+    return int(bad[0]) if bad.size else None
+
+
+def camera_problem(position: np.ndarray, target: np.ndarray, lens: float | None) -> str | None:
+    """Why a target camera cannot be used (position on its target, lens out of range), or None."""
+    if lens is not None and not MIN_LENS_MM <= lens <= MAX_LENS_MM:
+        return f"camera lens {lens:g} mm is out of range: expected {MIN_LENS_MM:g} to {MAX_LENS_MM:g} mm"
+    if np.array_equal(np.asarray(position, dtype=np.float64), np.asarray(target, dtype=np.float64)):
+        return f"camera position equals its target ({_xyz(position)}): it looks nowhere"
+    return None
+
+
+def _xyz(v: np.ndarray) -> str:
+    return " ".join(f"{float(x):g}" for x in v)
+
+
 def lens_to_fov(lens_mm: float) -> float:
     """Horizontal field of view in degrees for a 3D Studio lens in mm."""
     return math.degrees(2.0 * math.atan(HALF_FILM_DIAGONAL_MM / lens_mm))

@@ -15,7 +15,17 @@ import numpy as np
 
 from demokit.errors import InputError
 from demokit.formats._lex import NUM, NUM_RE, hint_truncation, last_content_line, normalise_newlines
-from demokit.formats.model import Light, Morph, Transform, Viewport, Vue, VueFrame
+from demokit.formats.model import (
+    MAX_COORDINATE,
+    Light,
+    Morph,
+    Transform,
+    Viewport,
+    Vue,
+    VueFrame,
+    camera_problem,
+    coordinate_problem,
+)
 
 _LINE = re.compile(rf'[ \t]*([A-Za-z]+)(?:[ \t]+"([^"]*)")?((?:[ \t]+{NUM})*)[ \t]*')
 _TOKEN = re.compile(r'"[^"]*"?|\S+')
@@ -81,7 +91,7 @@ class _Parser:
         shape = _SHAPES.get(keyword)
         if shape is None:
             raise InputError(
-                f"unknown command {keyword!r}: expected one of {_COMMANDS}",
+                f"unknown command {keyword[:30]!r}: expected one of {_COMMANDS}",
                 line=line,
                 column=len(text) - len(text.lstrip()) + 1,
             )
@@ -103,6 +113,7 @@ class _Parser:
         elif keyword == "frame":
             self._start_frame(values[0], tokens[0], line)
         else:
+            _check_values(keyword, values, text, m.start(3), line)
             self._command(keyword, m.group(2), values, line)
 
     def _version(self, value: float, token: str, line: int) -> None:
@@ -188,6 +199,29 @@ class _Parser:
         )
 
 
+def _check_values(keyword: str, v: list[float], text: str, start: int, line: int) -> None:
+    """Refuse numbers no scene can use: coordinates beyond ±MAX_COORDINATE, a transform that
+    flattens its object (singular matrix), a camera on its target or with an impossible lens."""
+    bad = coordinate_problem(np.array(v))
+    if bad is not None:
+        raise InputError(
+            f"{keyword}: number {bad + 1} ({v[bad]:g}) is out of range; values must lie within ±{MAX_COORDINATE:g}",
+            line=line,
+            column=_column_of_number(text, start, bad),
+        )
+    if keyword == "transform" and not abs(np.linalg.det(np.array(v[:9]).reshape(3, 3))) > 0:
+        raise InputError(
+            "transform: the rotation and scale T1..T9 are singular (determinant 0): the object would be "
+            "flattened to nothing",
+            line=line,
+            column=_column_of_number(text, start, 0),
+        )
+    if keyword == "camera":
+        problem = camera_problem(np.array(v[0:3]), np.array(v[3:6]), v[7])
+        if problem is not None:
+            raise InputError(problem, line=line, column=_column_of_number(text, start, 7 if "lens" in problem else 3))
+
+
 def _viewport(kind: str, v: list[float]) -> Viewport:
     position = np.array(v[0:3])
     if kind == "camera":
@@ -198,6 +232,8 @@ def _viewport(kind: str, v: list[float]) -> Viewport:
 
 
 def _integer(value: float, token: str, what: str, line: int) -> int:
+    if not abs(value) <= 2**31:
+        raise InputError(f"{what} {token[:20]} is out of range: expected a whole number within ±2**31", line=line)
     if value != int(value):
         raise InputError(f"{what} must be a whole number, got {token}", line=line)
     return int(value)
