@@ -13,10 +13,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 from yaml.nodes import Node, ScalarNode, SequenceNode
 
-from demokit import assets, plugins
+from demokit import assets, plugins, yamlnodes
 from demokit import palette as pal
 from demokit.errors import InputError, InputErrors
 from demokit.tempo import TempoMap, TimeSpec
@@ -66,14 +65,7 @@ def compose(path: Path) -> Node | None:
         raise InputError("demo script not found", path) from None
     except (OSError, UnicodeDecodeError) as e:
         raise InputError(f"cannot read demo script: {e}", path) from None
-    try:
-        return yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as e:
-        mark = e.problem_mark or e.context_mark
-        line, col = (mark.line + 1, mark.column + 1) if mark else (None, None)
-        raise InputError(f"invalid YAML: {e.problem or e.context}", path, line, col) from None
-    except yaml.YAMLError as e:
-        raise InputError(f"invalid YAML: {e}", path) from None
+    return yamlnodes.compose(text, path)
 
 
 class _Reader:
@@ -83,6 +75,8 @@ class _Reader:
         self.ch = Checker(path)
         self.base = path.resolve().parent
         self.demo = Demo(path=path, registry=registry, watch_files=[path], assets=list(assets))
+        self.names: set[str] = set()  # of the clips read so far, kept as they are added (a set per clip is quadratic)
+        self.next_suffix: dict[str, int] = {}
 
     @property
     def folders(self) -> list[Path]:
@@ -176,7 +170,7 @@ class _Reader:
         """``[320, 200]`` or ``320x200``."""
         if isinstance(node, ScalarNode):
             w, _, h = node.value.lower().partition("x")
-            if w.isdigit() and h.isdigit() and 1 <= int(w) <= 4096 and 1 <= int(h) <= 4096:
+            if w.isdigit() and h.isdigit() and len(w + h) < 10 and 1 <= int(w) <= 4096 and 1 <= int(h) <= 4096:
                 return int(w), int(h)
             self.ch.error(
                 node,
@@ -322,9 +316,10 @@ class _Reader:
             return
         if name is None:
             name = self.unique(effect)
-        elif name in {c.name for c in self.demo.clips}:
+        elif name in self.names:
             ch.error(f["name"], f"{what}: duplicate clip name {name!r}")
             return
+        self.names.add(name)
         self.demo.clips.append(
             Clip(
                 name,
@@ -341,13 +336,14 @@ class _Reader:
         )
 
     def unique(self, base: str) -> str:
-        names = {c.name for c in self.demo.clips}
-        if base not in names:
-            return base
-        n = 2
-        while f"{base}-{n}" in names:
+        """``base``, or ``base-2``, ``base-3``… : the first name no clip has yet."""
+        n = self.next_suffix.get(base, 1)
+        name = base if n == 1 else f"{base}-{n}"
+        while name in self.names:
             n += 1
-        return f"{base}-{n}"
+            name = f"{base}-{n}"
+        self.next_suffix[base] = n + 1
+        return name
 
     def params(self, node: Node | None, what: str, specs: dict, start: float, start_beat: float) -> dict | None:
         ch, tempo = self.ch, self.demo.tempo

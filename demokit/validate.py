@@ -16,10 +16,9 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-import yaml
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
-from demokit import assets
+from demokit import assets, yamlnodes
 from demokit.effect import Param
 from demokit.errors import InputError
 from demokit.palette import parse_colour
@@ -30,6 +29,10 @@ _INT = "tag:yaml.org,2002:int"
 _FLOAT = "tag:yaml.org,2002:float"
 _BOOL = "tag:yaml.org,2002:bool"
 _NULL = "tag:yaml.org,2002:null"
+#: Whole numbers beyond 2**53 lose digits as floats; no setting needs them.
+_LARGEST_EXACT = 2**53
+#: The largest time a script may write, in any unit (a million seconds is 11 days).
+MAX_TIME = 1e6
 
 
 def did_you_mean(word: str, options: Sequence[str], noun: str = "choices") -> str:
@@ -42,7 +45,8 @@ def did_you_mean(word: str, options: Sequence[str], noun: str = "choices") -> st
 def shown(node: Node) -> str:
     """A node as a message quotes it: the scalar as written, or what kind of thing it is."""
     if isinstance(node, ScalarNode):
-        return repr(node.value) if node.tag != _NULL else "nothing"
+        text = node.value if len(node.value) <= 60 else node.value[:57] + "…"
+        return repr(text) if node.tag != _NULL else "nothing"
     return "a list" if isinstance(node, SequenceNode) else "a mapping"
 
 
@@ -52,7 +56,6 @@ class Checker:
     def __init__(self, file: str | Path) -> None:
         self.source = str(file)
         self.errors: list[InputError] = []
-        self._constructor = yaml.SafeLoader("")
 
     def error(self, node: Node, message: str) -> None:
         mark = node.start_mark
@@ -122,7 +125,14 @@ class Checker:
             and (node.tag == _INT or (node.tag == _FLOAT and not integer))
             and ":" not in node.value
         )
-        value = self._constructor.construct_object(node) if ok else None
+        try:
+            value = yamlnodes.scalar(node) if ok else None
+        except ValueError as e:
+            self.error(node, f"{what}: expected {kind}, got {e}")
+            return None
+        if isinstance(value, int) and abs(value) > _LARGEST_EXACT:
+            self.error(node, f"{what}: {node.value[:20]}… ({len(node.value)} digits) is too large for {kind}")
+            return None
         if not ok or not math.isfinite(value):
             self.error(node, f"{what}: expected {kind}, got {shown(node)}")
             return None
@@ -149,7 +159,11 @@ class Checker:
         if not (isinstance(node, ScalarNode) and node.tag == _BOOL):
             self.error(node, f"{what}: expected true or false, got {shown(node)}")
             return None
-        return bool(self._constructor.construct_object(node))
+        try:
+            return bool(yamlnodes.scalar(node))
+        except ValueError as e:
+            self.error(node, f"{what}: expected true or false, got {e}")
+            return None
 
     def choice(self, node: Node, what: str, choices: Sequence[str]) -> str | None:
         value = self.string(node, what)
@@ -175,10 +189,14 @@ class Checker:
             self.error(node, f"{what}: expected a time (12.5, 12.5s, 16b, 4:2 or 128r), got {shown(node)}")
             return None
         try:
-            return parse_time(node.value)
+            spec = parse_time(node.value)
         except ValueError as e:
             self.error(node, f"{what}: {e}")
             return None
+        if not (spec.amount <= MAX_TIME and spec.beat <= MAX_TIME):
+            self.error(node, f"{what}: {node.value[:20]!r} is too large; expected at most {MAX_TIME:g} of its unit")
+            return None
+        return spec
 
     def file(self, node: Node, what: str, folders: Sequence[Path]) -> Path | None:
         """A file that must exist; relative names are searched in ``folders`` (see demokit.assets)."""

@@ -31,13 +31,21 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
-from yaml.constructor import SafeConstructor
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
-from demokit import spline
+from demokit import spline, yamlnodes
 from demokit.errors import InputError
-from demokit.formats.model import Light, Transform, Viewport, Vue, VueFrame, fov_to_lens
+from demokit.formats.model import (
+    MAX_COORDINATE,
+    MAX_FRAMES,
+    Light,
+    Transform,
+    Viewport,
+    Vue,
+    VueFrame,
+    camera_problem,
+    fov_to_lens,
+)
 
 KEY_FIELDS = ("frame", "time", "value", "tension", "continuity", "bias", "ease_to", "ease_from")
 ROTATION_FIELDS = ("frame", "time", "axis", "angle", "tension", "continuity", "bias", "ease_to", "ease_from")
@@ -47,6 +55,8 @@ OBJECT_FIELDS = ("position", "rotation", "scale", "pivot")
 LIGHT_FIELDS = ("position", "target", "colour", "color", "hotspot", "falloff")
 #: Spotlight cone angles (degrees) when a key file gives a target but no cone.
 DEFAULT_HOTSPOT, DEFAULT_FALLOFF = 30.0, 45.0
+#: No number in a key file (a coordinate, a frame, an angle) needs to be larger.
+MAX_NUMBER = MAX_COORDINATE
 
 
 class _Doc:
@@ -74,9 +84,12 @@ class _Doc:
         return out
 
     def number(self, node: Node, what: str, lo: float = -math.inf, hi: float = math.inf) -> float:
-        value = SafeConstructor().construct_object(node, deep=True) if isinstance(node, ScalarNode) else None
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise self.fail(node, f"{what}: expected a number, got {_show(node)}")
+        try:
+            value = yamlnodes.scalar(node) if isinstance(node, ScalarNode) else None
+        except ValueError as e:
+            raise self.fail(node, f"{what}: expected a number, got {e}") from None
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not abs(value) <= MAX_NUMBER:
+            raise self.fail(node, f"{what}: expected a finite number within ±{MAX_NUMBER:g}, got {_show(node)}")
         if not lo <= value <= hi:
             raise self.fail(node, f"{what}: {value:g} is outside {lo:g}..{hi:g}")
         return float(value)
@@ -171,16 +184,7 @@ def parse_keyfile(text: str, file: str | Path | None = None, fps: float | None =
     over the file's own ``fps:``.
     """
     doc = _Doc(file)
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.MarkedYAMLError as e:
-        mark = e.problem_mark or e.context_mark
-        raise InputError(
-            f"not valid YAML: {e.problem or e.context}",
-            file,
-            mark.line + 1 if mark else None,
-            mark.column + 1 if mark else None,
-        ) from None
+    root = yamlnodes.compose(text, file, "not valid YAML")
     if root is None:
         raise InputError("the key file is empty: it needs at least a camera", file)
     top = doc.mapping(root, TOP_FIELDS, "key file")
@@ -214,12 +218,18 @@ def parse_keyfile(text: str, file: str | Path | None = None, fps: float | None =
                 top["frames"], f"frames: expected [first, last] with 0 <= first <= last, got {span.tolist()}"
             )
         first, final = int(span[0]), int(span[1])
+    if final - first >= MAX_FRAMES:
+        where = top["frames"] if "frames" in top else root
+        raise doc.fail(where, f"frames {first} to {final}: more than {MAX_FRAMES} frames")
     vue = Vue(version=201)
     for n in range(first, final + 1):
         frame = VueFrame(n, [o.transform(n) for o in objects])
         frame.lights = [light.light(n) for light in lights]
         lens = float(c_lens(n)) if c_lens else fov_to_lens(float(c_fov(n))) if c_fov else 50.0
         frame.viewport = Viewport("camera", c_pos(n), c_tgt(n), float(c_roll(n)) if c_roll else 0.0, lens)
+        problem = camera_problem(frame.viewport.position, frame.viewport.target, lens)
+        if problem is not None:
+            raise doc.fail(top["camera"], f"camera at frame {n}: {problem}")
         vue.frames.append(frame)
     return vue
 
