@@ -24,6 +24,8 @@ _WIDTH = {"intensity": 1, "uv": 2, "env_uv": 2, "normals": 3}
 _NO_TABLE = np.zeros((1, 256), dtype=np.uint8)
 _NO_LIGHT = np.zeros(8)
 _NO_SPEC = np.zeros(SPEC_STEPS)
+#: The longest perspective-correction span: a kernel buffer is sized by it, and no screen is wider.
+MAX_SPAN = 4096
 
 
 @dataclass(frozen=True)
@@ -45,9 +47,7 @@ class Projection:
             raise ValueError(f"projection needs 0 < near < far, got near={self.near}, far={self.far}")
 
     @classmethod
-    def for_screen(
-        cls, width: int, height: int, fov: float = 60.0, near: float = 0.1, far: float = 1e9
-    ) -> Projection:
+    def for_screen(cls, width: int, height: int, fov: float = 60.0, near: float = 0.1, far: float = 1e9) -> Projection:
         """Square pixels, horizontal field of view ``fov`` degrees, centred on the screen."""
         f = 0.5 * width / np.tan(np.radians(fov) / 2)
         return cls(f, f, width / 2, height / 2, near, far)
@@ -123,17 +123,21 @@ def _need(shading: str, **given) -> None:
 
 def _face_colors(color, n_tris: int) -> np.ndarray:
     col = np.asarray(color)
-    if col.ndim == 0:
-        if not 0 <= int(col) <= 255:
-            raise ValueError(f"color must be a palette index 0..255, got {color}")
-        return np.full(n_tris, int(col), dtype=np.uint8)
-    if col.shape != (n_tris,):
+    if col.ndim != 0 and col.shape != (n_tris,):
         raise ValueError(f"color must be an index or one per triangle ({n_tris},), got shape {col.shape}")
     if col.dtype != np.uint8:
-        if col.size and (col.min() < 0 or col.max() > 255):
-            raise ValueError(f"color indices must be 0..255, got {col.min()}..{col.max()}")
+        numeric = np.issubdtype(col.dtype, np.integer) or np.issubdtype(col.dtype, np.floating)
+        whole = numeric and bool(np.all(np.isfinite(col) & (col == np.round(col)) & (col >= 0) & (col <= 255)))
+        if not whole:
+            raise ValueError(f"color must be palette indices, whole numbers 0..255, got {_sample(col)}")
         col = col.astype(np.uint8)
-    return np.ascontiguousarray(col)
+    return np.full(n_tris, col, dtype=np.uint8) if col.ndim == 0 else np.ascontiguousarray(col)
+
+
+def _sample(values: np.ndarray) -> str:
+    """A few values of an array for a message (never the whole of a large one)."""
+    flat = values.reshape(-1)
+    return f"{flat[:4].tolist()}{' …' if flat.size > 4 else ''} ({values.dtype})"
 
 
 def _batch(
@@ -203,8 +207,8 @@ def _triangles(tris, n_verts: int) -> np.ndarray:
 
 
 def _raster(fb, xy, inv_z, tris, b: _Batch, ztest, zwrite, cull, span) -> int:
-    if int(span) < 1:
-        raise ValueError(f"span must be >= 1 pixels, got {span}")
+    if not (isinstance(span, (int, np.integer)) and 1 <= span <= MAX_SPAN):
+        raise ValueError(f"span must be a whole number of pixels from 1 to {MAX_SPAN}, got {span!r}")
     pixels, zbuf = _target(fb)
     return int(
         b.kernel(
