@@ -46,6 +46,7 @@ from demokit.formats.model import (
     camera_problem,
     fov_to_lens,
 )
+from demokit.validate import shown
 
 KEY_FIELDS = ("frame", "time", "value", "tension", "continuity", "bias", "ease_to", "ease_from")
 ROTATION_FIELDS = ("frame", "time", "axis", "angle", "tension", "continuity", "bias", "ease_to", "ease_from")
@@ -89,14 +90,14 @@ class _Doc:
         except ValueError as e:
             raise self.fail(node, f"{what}: expected a number, got {e}") from None
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not abs(value) <= MAX_NUMBER:
-            raise self.fail(node, f"{what}: expected a finite number within ±{MAX_NUMBER:g}, got {_show(node)}")
+            raise self.fail(node, f"{what}: expected a finite number within ±{MAX_NUMBER:g}, got {shown(node)}")
         if not lo <= value <= hi:
             raise self.fail(node, f"{what}: {value:g} is outside {lo:g}..{hi:g}")
         return float(value)
 
     def vector(self, node: Node, n: int, what: str) -> np.ndarray:
         if not isinstance(node, SequenceNode) or len(node.value) != n:
-            raise self.fail(node, f"{what}: expected a list of {n} numbers, got {_show(node)}")
+            raise self.fail(node, f"{what}: expected a list of {n} numbers, got {shown(node)}")
         return np.array([self.number(v, what) for v in node.value])
 
     def track(self, node: Node, size: int, what: str) -> spline.TcbTrack:
@@ -154,10 +155,6 @@ class _Doc:
             if b.time <= a.time:
                 raise self.fail(n, f"{what}: key at frame {b.time:g} does not come after frame {a.time:g}")
         return keys
-
-
-def _show(node: Node) -> str:
-    return repr(node.value) if isinstance(node, ScalarNode) else f"a {node.id}"
 
 
 @dataclass
