@@ -22,6 +22,7 @@ from demokit import palette as pal
 from demokit import pngio
 from demokit.commands._options import parse_size
 from demokit.errors import InputError, UsageError
+from demokit.formats.model import MAX_FOV, MIN_FOV
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -82,8 +83,8 @@ def build_renderer(args):
         background = pal.parse_colour(args.background)
     except ValueError as e:
         raise UsageError(f"--background: {e}") from None
-    if args.fov is not None and not 0 < args.fov < 180:
-        raise UsageError(f"--fov {args.fov}: expected 0 < degrees < 180")
+    if args.fov is not None and not MIN_FOV <= args.fov <= MAX_FOV:
+        raise UsageError(f"--fov {args.fov:g}: expected {MIN_FOV:g} to {MAX_FOV:g} degrees")
     try:
         return Renderer(
             scene,

@@ -49,6 +49,10 @@ def lens_to_fov(lens_mm: float) -> float:
     return math.degrees(2.0 * math.atan(HALF_FILM_DIAGONAL_MM / lens_mm))
 
 
+#: The fields of view those lenses give (0.025 to 174.7 degrees).
+MIN_FOV, MAX_FOV = round(lens_to_fov(MAX_LENS_MM), 3), round(lens_to_fov(MIN_LENS_MM), 1)
+
+
 def fov_to_lens(fov_deg: float) -> float:
     """The lens in mm that gives a horizontal field of view in degrees (inverse of lens_to_fov)."""
     return HALF_FILM_DIAGONAL_MM / math.tan(math.radians(fov_deg) / 2.0)
