@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+import yaml.reader
 from yaml.composer import Composer, ComposerError
 from yaml.constructor import SafeConstructor
 from yaml.events import AliasEvent
@@ -117,8 +118,13 @@ def compose(text: str, file: str | Path | None, what: str = "invalid YAML") -> N
         mark = e.problem_mark or e.context_mark
         line, col = (mark.line + 1, mark.column + 1) if mark else (None, None)
         raise InputError(f"{what}: {e.problem or e.context}", file, line, col) from None
+    except yaml.reader.ReaderError as e:  # a character YAML forbids: its position is an offset
+        line = text.count("\n", 0, e.position) + 1
+        column = e.position - (text.rfind("\n", 0, e.position) + 1) + 1
+        code = ord(e.character) if isinstance(e.character, str) else e.character
+        raise InputError(f"{what}: character #x{code:04x} ({e.reason})", file, line, column) from None
     except yaml.YAMLError as e:
-        raise InputError(f"{what}: {e}", file) from None
+        raise InputError(f"{what}: {' '.join(str(e).split())}", file) from None
 
 
 _CONSTRUCTOR = yaml.SafeLoader("")

@@ -144,7 +144,8 @@ class _Reader:
 
     def floats(self, offset: int, count: int, end: int, what: str) -> np.ndarray:
         self.need(offset, 4 * count, end, what)
-        return np.frombuffer(self.data, "<f4", count, offset).astype(np.float64)
+        with np.errstate(invalid="ignore"):  # a signalling NaN in a corrupt file is refused later, not warned about
+            return np.frombuffer(self.data, "<f4", count, offset).astype(np.float64)
 
     def cstr(self, offset: int, end: int, what: str) -> tuple[str, int]:
         """A zero-terminated string and the offset after it."""
