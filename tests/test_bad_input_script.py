@@ -1,8 +1,7 @@
 """Scripts that used to end in a traceback, a hang or gigabytes: now one positioned line each."""
 
-import textwrap
-
 import pytest
+from test_script_errors import check  # noqa: F401 - fixture: `demokit check` on a text, its positioned lines
 
 from demokit.cli import main
 from demokit.script import load_demo
@@ -12,20 +11,9 @@ BIG = "9" * 400
 
 
 @pytest.fixture
-def check(tmp_path, capsys):
-    """`demokit check` on a script text: exit 1, no traceback, every line ``file:line:column: …``."""
-
-    def run(text: str) -> list[str]:
-        path = tmp_path / "demo.yaml"
-        path.write_text(textwrap.dedent(text).lstrip("\n"))
-        assert main(["check", str(path)]) == 1
-        captured = capsys.readouterr()
-        assert "Traceback" not in captured.err + captured.out
-        lines = captured.err.splitlines()
-        assert lines and all(line.startswith(f"{path}:") for line in lines), lines
-        return [line[len(f"{path}:") :] for line in lines]
-
-    return run
+def positioned(check):  # noqa: F811 - the imported fixture
+    """`demokit check` must exit 1 with every line ``file:line:column: …`` and no traceback."""
+    return check
 
 
 PLASMA = "clips:\n  - {{effect: plasma, start: 0, end: 1{extra}}}\n"
@@ -78,16 +66,16 @@ PLASMA = "clips:\n  - {{effect: plasma, start: 0, end: 1{extra}}}\n"
         "nest",
     ],
 )
-def test_bad_values_are_positioned(check, text, expected):
-    lines = check(text)
+def test_bad_values_are_positioned(positioned, text, expected):
+    lines = positioned(text)
     assert lines[0].startswith(expected), lines
 
 
-def test_aliases_cannot_multiply_the_work(check):
+def test_aliases_cannot_multiply_the_work(positioned):
     """83 KB: one 1,000-key mapping aliased 10,000 times took `check` 88 s and 3.5 GB."""
     block = "{" + ", ".join(f"k{i}: {i}" for i in range(1000)) + "}"
     text = "base: &c " + block + "\nclips:\n" + "  - *c\n" * 10_000
-    lines = check(text)
+    lines = positioned(text)
     over = MAX_ALIASED_VALUES // 2001 + 2  # each alias stands for 2,001 values
     assert lines == [
         f"{over + 1}:5: invalid YAML: aliases expand the document to more than 100000 extra values; "
