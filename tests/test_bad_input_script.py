@@ -1,5 +1,7 @@
 """Scripts that used to end in a traceback, a hang or gigabytes: now one positioned line each."""
 
+import re
+
 import pytest
 from test_script_errors import check  # noqa: F401 - fixture: `demokit check` on a text, its positioned lines
 
@@ -135,3 +137,27 @@ def test_key_file_numbers_and_frames_are_bounded(tmp_path, capsys):
         err = capsys.readouterr().err
         assert err.startswith(f"{keys}:") and message in err and "Traceback" not in err, err
     assert not (tmp_path / "x.vue").exists()
+
+
+@pytest.mark.parametrize(
+    "bad, where",
+    [
+        ("speed: 1", "speed: !!float abc"),
+        ("speed: 1", f"speed: {BIG}"),
+        ("clips:", "deep: " + "[" * 500 + "]" * 500 + "\nclips:"),
+    ],
+    ids=["tag", "digits", "nesting"],
+)
+def test_the_players_error_box_shows_the_position(tmp_path, bad, where):
+    """The player shows what a failed reload raised; positioned errors make it point at the spot."""
+    from test_player import SCRIPT, headless, write_script
+
+    script = write_script(tmp_path / "demo.yaml")
+    player, lines = headless(script)
+    player.step()
+    write_script(script, text=SCRIPT.replace(bad, where, 1))
+    player.step()
+    assert player.errors and all(re.match(rf"{re.escape(str(script))}:\d+:\d+: ", e) for e in player.errors), (
+        player.errors
+    )
+    assert lines[-1].startswith("reload failed: ")
