@@ -193,7 +193,9 @@ class Checker:
         except ValueError as e:
             self.error(node, f"{what}: {e}")
             return None
-        if not (spec.amount <= MAX_TIME and spec.beat <= MAX_TIME):
+        except OverflowError:  # a bar number of hundreds of digits
+            spec = None
+        if spec is None or not (spec.amount <= MAX_TIME and spec.beat <= MAX_TIME):
             self.error(node, f"{what}: {node.value[:20]!r} is too large; expected at most {MAX_TIME:g} of its unit")
             return None
         return spec

@@ -52,6 +52,7 @@ PLASMA = "clips:\n  - {{effect: plasma, start: 0, end: 1{extra}}}\n"
             "1:14: marker 'a': '99999999999999999999' is too large; expected at most 1e+06 of its unit",
         ),
         (f"screen: {{size: {'9' * 5000}x1}}\n", "1:16: screen size: expected WIDTHxHEIGHT"),
+        (f'markers: {{a: "{BIG}:0"}}\n', "1:14: marker 'a': '99999999999999999999' is too large"),
         ("clips: " + "[" * 500 + "]" * 500 + "\n", f"1:{7 + MAX_DEPTH}: invalid YAML: nested more than 64 levels"),
     ],
     ids=[
@@ -65,6 +66,7 @@ PLASMA = "clips:\n  - {{effect: plasma, start: 0, end: 1{extra}}}\n"
         "size",
         "marker",
         "5000 digits",
+        "bar",
         "nest",
     ],
 )
