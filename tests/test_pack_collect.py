@@ -175,5 +175,8 @@ def test_an_effect_that_is_not_installed_names_its_package(demo_dir, tmp_path):
     script.write_text("clips:\n  - {effect: solid, start: 0, end: 1}\n")
     c = Collection("demo.yaml", {"demo.yaml": script})
     c.effects = {"stripes": {"plugin": "stripes", "package": "demokit-stripes", "version": "1.2"}}
-    with pytest.raises(InputError, match=r"effect 'stripes', which is not installed.*demokit-stripes==1\.2"):
+    with pytest.raises(
+        InputError,
+        match=r"needs effect .stripes. from package .demokit-stripes. \(pip install .demokit-stripes==1\.2.\), not installed",
+    ):
         open_archive(archive_bytes(c), folder=tmp_path)

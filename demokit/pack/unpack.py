@@ -115,22 +115,23 @@ def _extract(zf: zipfile.ZipFile, info: zipfile.ZipInfo, entry: Entry, root: Pat
         raise ManifestError(f"entry {entry.path!r}: SHA-256 does not match the manifest (damaged or altered)")
 
 
-def _missing_effects(manifest: Manifest, script: Path) -> list[InputError]:
+def _missing_effects(manifest: Manifest, script: Path) -> str | None:
+    """One line naming each package (or plugin file) whose effects the demo needs but cannot find."""
     registry = plugins.registry(script.parent)
-    errors = []
+    needed: dict[str, list[str]] = {}
     for name, origin in sorted(manifest.effects.items()):
-        if name in registry.effects:
-            continue
-        if "package" in origin:
-            pin = f"{origin['package']}=={origin['version']}" if origin.get("version") else origin["package"]
-            how = (
-                f"it comes from package {origin['package']!r} {origin.get('version', '')}".rstrip()
-                + f"; pip install '{pin}'"
-            )
-        else:
-            how = f"its plugin {origin.get('plugin', '?')} did not load" + "".join(f"; {f}" for f in registry.failures)
-        errors.append(InputError(f"the demo needs effect {name!r}, which is not installed: {how}", script.name))
-    return errors
+        if name not in registry.effects:
+            if "package" in origin:
+                pin = f"{origin['package']}=={origin['version']}" if origin.get("version") else origin["package"]
+                source = f"package {origin['package']!r} (pip install '{pin}')"
+            else:
+                source = f"plugin {origin.get('plugin', '?')}"
+            needed.setdefault(source, []).append(repr(name))
+    if not needed:
+        return None
+    parts = [f"effect {', '.join(names)} from {source}" for source, names in needed.items()]
+    notes = "".join(f"; note: {failure}" for failure in registry.failures)
+    return f"the demo needs {'; '.join(parts)}, not installed here{notes}"
 
 
 def _unpack(source: zipfile.ZipFile, root: Path, limits: Limits) -> Manifest:
@@ -173,5 +174,5 @@ def open_archive(
     if check_effects:
         missing = _missing_effects(manifest, script)
         if missing:
-            raise InputError("; ".join(e.message for e in missing), name)
+            raise InputError(missing, name)
     return script
