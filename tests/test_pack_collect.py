@@ -51,8 +51,7 @@ def make_png(path: Path, seed: int) -> Path:
     return path
 
 
-@pytest.fixture
-def demo_dir(tmp_path: Path) -> tuple[Path, Path]:
+def make_demo(tmp_path: Path) -> tuple[Path, Path]:
     """A demo using its own folder (music), an ``assets:`` folder, an ``--assets`` folder and a plugin."""
     root = tmp_path / "demo"
     (root / "data").mkdir(parents=True)
@@ -65,6 +64,11 @@ def demo_dir(tmp_path: Path) -> tuple[Path, Path]:
     make_png(extra / "far.png", 2)
     (root / "demo.yaml").write_text(SCRIPT)
     return root / "demo.yaml", extra
+
+
+@pytest.fixture
+def demo_dir(tmp_path: Path) -> tuple[Path, Path]:
+    return make_demo(tmp_path)
 
 
 def frames(script: Path, assets=(), times=(0.2, 0.7, 1.2, 1.7)) -> list[np.ndarray]:

@@ -122,13 +122,17 @@ class _Collector:
                 )
 
     def plugin_files(self, registry: plugins.Registry) -> None:
+        explained = set()  # plugins whose failure to load a missing import already explains
         for path in plugins.folder_files(self.base):
-            self.add(f"{plugins.FOLDER}/{path.name}", path)
+            name = f"{plugins.FOLDER}/{path.name}"
+            self.add(name, path)
             found = check_plugin(path)
-            self.out.problems += [p for p in found.problems if p not in self.out.problems]
+            for problem in found.problems:
+                self.problem(problem)
+                explained.add(name)
             self.out.packages.update(found.packages)
         for failure in registry.failures:
-            if failure.plugin.startswith(f"{plugins.FOLDER}/"):
+            if failure.plugin.startswith(f"{plugins.FOLDER}/") and failure.plugin not in explained:
                 self.problem(str(failure))
 
     def effects(self, demo: Demo) -> None:
