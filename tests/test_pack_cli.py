@@ -4,9 +4,9 @@ import zipfile
 from pathlib import Path
 
 import pytest
+from test_pack_collect import SCRIPT, break_demo, make_demo, make_png
 
 from demokit.cli import main
-from tests.test_pack_collect import SCRIPT, make_demo, make_png
 
 
 @pytest.fixture
@@ -37,13 +37,7 @@ def sum_sizes(script: Path, extra: Path) -> int:
 
 def test_problems_are_one_line_each_exit_1_and_nothing_written(demo, tmp_path, capsys):
     script, extra = demo
-    absolute = make_png(tmp_path / "abs.png", 3)
-    (script.parent / "plugins" / "needs.py").write_text("import no_such_module_xyz\n")
-    script.write_text(
-        SCRIPT
-        + f"  - {{effect: image, start: 2, end: 3, params: {{image: {absolute}}}}}\n"
-        + "  - {effect: image, start: 3, end: 4, params: {image: missing.png}}\n"
-    )
+    break_demo(script, tmp_path)
     out = tmp_path / "sunrise.zip"
     assert main(["pack", str(script), "--assets", str(extra), "-o", str(out)]) == 1
     err = capsys.readouterr().err.splitlines()
@@ -104,3 +98,19 @@ def test_a_hostile_archive_is_one_line_exit_1(tmp_path, capsys):
     assert main(["play", str(evil)]) == 1
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and err[0].startswith(f"{evil}: refused to open packed demo")
+
+
+def test_the_readme_ship_it_section_shows_both_commands_and_real_options():
+    import re
+
+    from demokit.pack.app import parser
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = readme.split("## Ship it", 1)[1].split("\n## ", 1)[0]
+    assert "demokit pack demo.yaml -o sunrise.zip" in section
+    assert "demokit pack demo.yaml --exe -o sunrise/" in section
+    assert "docs/ship.md" in section
+    options = {a for action in parser("x")._actions for a in action.option_strings}
+    ship = (Path(__file__).resolve().parents[1] / "docs" / "ship.md").read_text()
+    for option in set(re.findall(r"sunrise/sunrise (--[a-z]+)", section + ship)):
+        assert option in options

@@ -6,13 +6,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from sound import write_tone
 
 from demokit.errors import InputError
 from demokit.framebuffer import Framebuffer
 from demokit.pack import MANIFEST, Collection, archive_bytes, collect, open_archive, write_archive
 from demokit.runner import Runner
 from demokit.script import load_demo
-from tests.sound import write_tone
 
 PLUGIN = """
 import numpy as np
@@ -134,8 +134,8 @@ def test_a_packed_demo_draws_the_same_frames_without_any_assets_option(demo_dir,
     assert from_bytes.read_bytes() == script.read_bytes()
 
 
-def test_every_problem_is_reported_at_once(demo_dir, tmp_path):
-    script, extra = demo_dir
+def break_demo(script: Path, tmp_path: Path) -> Path:
+    """Give the demo three problems: a missing file, an absolute path, a plugin import that is not installed."""
     absolute = make_png(tmp_path / "abs.png", 3)
     (script.parent / "plugins" / "needs.py").write_text("import numpy\nimport no_such_module_xyz\n")
     script.write_text(
@@ -143,6 +143,12 @@ def test_every_problem_is_reported_at_once(demo_dir, tmp_path):
         + f"  - {{effect: image, start: 2, end: 3, params: {{image: {absolute}}}}}\n"
         + "  - {effect: image, start: 3, end: 4, params: {image: missing.png}}\n"
     )
+    return absolute
+
+
+def test_every_problem_is_reported_at_once(demo_dir, tmp_path):
+    script, extra = demo_dir
+    absolute = break_demo(script, tmp_path)
     problems = collect(script, [extra]).problems
     assert any("missing.png" in p and "not found" in p for p in problems)
     assert any(str(absolute) in p and "absolute path" in p for p in problems)
