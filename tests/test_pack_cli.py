@@ -114,3 +114,17 @@ def test_the_readme_ship_it_section_shows_both_commands_and_real_options():
     ship = (Path(__file__).resolve().parents[1] / "docs" / "ship.md").read_text()
     for option in set(re.findall(r"sunrise/sunrise (--[a-z]+)", section + ship)):
         assert option in options
+
+
+def test_exe_never_replaces_a_folder_it_did_not_write(tmp_path, capsys):
+    precious = tmp_path / "sunrise"
+    precious.mkdir()
+    (precious / "thesis.tex").write_text("years of work")
+    assert main(["pack", "--exe", "-o", str(precious), "--force"]) == 2
+    assert "never replaced" in capsys.readouterr().err
+    assert (precious / "thesis.tex").read_text() == "years of work"
+    (precious / "thesis.tex").unlink()
+    (precious / "_internal").mkdir()
+    (precious / "sunrise").write_text("an earlier build")
+    assert main(["pack", "--exe", "-o", str(precious)]) == 2
+    assert "add --force" in capsys.readouterr().err

@@ -46,8 +46,17 @@ def _check_output(args: argparse.Namespace, inputs: list[Path]) -> None:
         same_file(out, p) or (args.exe and out.is_dir() and p.resolve().is_relative_to(out.resolve())) for p in inputs
     ):
         raise UsageError(f"-o {out}: is one of the demo's files (or holds them); choose another output")
+    if args.exe and out.is_dir() and any(out.iterdir()) and not _earlier_build(out):
+        raise UsageError(f"-o {out}: a folder that is not an earlier `demokit pack --exe` output; it is never replaced")
     if out.exists() and not args.force and not (args.exe and out.is_dir() and not any(out.iterdir())):
         raise UsageError(f"-o {out}: already exists; add --force to replace it")
+
+
+def _earlier_build(folder: Path) -> bool:
+    """Whether ``folder`` holds only what ``--exe`` writes (the program and ``_internal``): safe to replace."""
+    program = folder.resolve().name
+    names = {p.name for p in folder.iterdir()}
+    return "_internal" in names and names <= {"_internal", program, f"{program}.exe"}
 
 
 def run(args: argparse.Namespace) -> int:
