@@ -97,8 +97,11 @@ class Player:
         watch_interval: float = WATCH_INTERVAL,
         log: Callable[[str], None] = print,
         now: Callable[[], float] = time.monotonic,
+        sync=None,
     ) -> None:
         self.demo = demo
+        #: A live sync session (demokit.sync.session.Session), updated at the start of each step.
+        self.sync = sync
         self.runner = Runner(demo)
         self.display = display
         self.load, self.clock_for, self.frame_step, self.log, self.now = load, clock_for, frame_step, log, now
@@ -132,6 +135,8 @@ class Player:
         if self._last_step is not None and now > self._last_step:
             self.fps += (1.0 / (now - self._last_step) - self.fps) * (0.1 if self.fps else 1.0)
         self._last_step = now
+        if self.sync is not None:
+            self.sync.update(self)
         if now >= self._next_check:
             self._next_check = now + self.watch_interval
             if _snapshot(list(self._watched)) != self._watched:
@@ -204,6 +209,10 @@ class Player:
             self.reload()
         return True
 
+    def seek(self, t: float, what: str = "seek") -> None:
+        """Jump to ``t`` (clamped to the demo), as the seek keys do; logged as ``what``."""
+        self._seek(t, what)
+
     def _seek(self, t: float, what: str = "seek") -> None:
         t = min(max(t, 0.0), max(self.demo.duration - self.frame_step, 0.0))
         if self.loop and not (self.loop.start <= t < self.loop.end):
@@ -272,6 +281,8 @@ class Player:
 
     def close(self) -> None:
         self.clock.close()
+        if self.sync is not None:
+            self.sync.close()
 
 
 def play(
@@ -281,13 +292,18 @@ def play(
     scale: int | None = None,
     start: float = 0.0,
     load: Callable[[Path], Demo] = load_demo,
+    sync=None,
 ) -> int:
     """Play ``demo`` in a window until Esc (raises NoDisplayError without a screen)."""
     from demokit.display import Display
+    from demokit.sync.framelog import FrameLog
 
     display = Display(demo.width, demo.height, demo.pixel_aspect, fullscreen=fullscreen, scale=scale, title=demo.title)
     try:
-        player = Player(demo, display=display, start=start, load=load, log=lambda line: print(line, flush=True))
+        player = Player(
+            demo, display=display, start=start, load=load, log=lambda line: print(line, flush=True), sync=sync
+        )
+        frames = FrameLog.from_environment()
         player.log(
             f"start t={player.t!r} screen={display.size[0]}x{display.size[1]} scale={display.layout.sx}x{display.layout.sy}"
         )
@@ -295,10 +311,12 @@ def play(
         deadline = time.monotonic()
         try:
             while player.step(display.poll()):
+                frames.presented(player)
                 deadline = max(deadline + period, time.monotonic() - period)
                 time.sleep(max(0.0, deadline - time.monotonic()))
         finally:
             player.close()
+            frames.close()
     finally:
         display.close()
     return 0

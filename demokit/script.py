@@ -19,11 +19,24 @@ from yaml.nodes import Node, ScalarNode, SequenceNode
 from demokit import assets, plugins
 from demokit import palette as pal
 from demokit.errors import InputError, InputErrors
+from demokit.sync.sources import Sources, SyncSpec, is_param_source
 from demokit.tempo import TempoMap, TimeSpec
 from demokit.timeline import Clip, PaletteEvent
 from demokit.validate import Checker, did_you_mean, param_value, shown
 
-TOP = ("title", "screen", "assets", "palette", "music", "tempo", "clips", "palette_events", "markers", "duration")
+TOP = (
+    "title",
+    "screen",
+    "assets",
+    "palette",
+    "music",
+    "tempo",
+    "clips",
+    "palette_events",
+    "markers",
+    "duration",
+    "sync",
+)
 SCREEN = ("size", "pixel_aspect", "background")
 TEMPO = ("bpm", "rows_per_beat", "beats_per_bar", "offset", "changes")
 CHANGE = ("at", "bpm")
@@ -56,6 +69,8 @@ class Demo:
     assets: list[Path] = field(default_factory=list)
     registry: plugins.Registry = field(default_factory=plugins.Registry)
     warnings: list[str] = field(default_factory=list)
+    #: The ``sync:`` entry (GNU Rocket): where the editor's keys are saved, extra tracks.
+    sync: SyncSpec | None = None
 
 
 def compose(path: Path) -> Node | None:
@@ -83,6 +98,7 @@ class _Reader:
         self.ch = Checker(path)
         self.base = path.resolve().parent
         self.demo = Demo(path=path, registry=registry, watch_files=[path], assets=list(assets))
+        self.rocket = Sources(self.ch, self.folders, self.demo.watch_files)
 
     @property
     def folders(self) -> list[Path]:
@@ -98,6 +114,7 @@ class _Reader:
             d.title = self.ch.string(top["title"], "title") or ""
         if "assets" in top:
             self.asset_folders(top["assets"])
+            self.rocket.folders = self.folders
         if "screen" in top:
             self.screen(top["screen"])
         if "tempo" in top:
@@ -114,13 +131,15 @@ class _Reader:
             self.event(node, f"palette event {i + 1}")
         if "markers" in top:
             self.markers(top["markers"])
+        if "sync" in top:
+            d.sync, d.clips = self.rocket.sync(top["sync"], self.base, d.clips, d.tempo.rows_per_beat)
         ends = [c.end for c in d.clips] + [e.end for e in d.palette_events] + [t for _, t in d.markers]
         d.duration = max(ends, default=0.0)
         if "duration" in top:
             duration = self.absolute(self.ch.time(top["duration"], "duration"), top["duration"], "duration")
             d.duration = d.duration if duration is None else duration
         d.watch_files = list(dict.fromkeys(d.watch_files + plugins.folder_files(self.base)))
-        d.warnings = [str(f) for f in d.registry.failures]
+        d.warnings = [str(f) for f in d.registry.failures] + self.rocket.warnings
         return d
 
     def asset_folders(self, node: Node) -> None:
@@ -317,7 +336,8 @@ class _Reader:
             return
         start = span[0] if span else 0.0
         start_beat = self.demo.tempo.beats(start)
-        params = self.params(f.get("params"), what, info.cls.params, start, start_beat)
+        track_base = name or self.unique(effect)
+        params = self.params(f.get("params"), what, info.cls.params, start, start_beat, track_base)
         if None in (span, layer, prange, params) or ("name" in f and name is None):
             return
         if name is None:
@@ -349,7 +369,9 @@ class _Reader:
             n += 1
         return f"{base}-{n}"
 
-    def params(self, node: Node | None, what: str, specs: dict, start: float, start_beat: float) -> dict | None:
+    def params(
+        self, node: Node | None, what: str, specs: dict, start: float, start_beat: float, track_base: str
+    ) -> dict | None:
         ch, tempo = self.ch, self.demo.tempo
 
         def local(spec: TimeSpec) -> float:
@@ -361,6 +383,12 @@ class _Reader:
             spec = specs.get(name)
             if spec is None:
                 ch.error(key, f"{what}: unknown parameter {name!r}" + did_you_mean(name, list(specs), "parameters"))
+                continue
+            if is_param_source(value):
+                rows_per_beat = tempo.rows_per_beat
+                out[name] = self.rocket.param(
+                    value, f"{what} param {name!r}", spec, f"{track_base}:{name}", start_beat, rows_per_beat
+                )
                 continue
             out[name] = param_value(
                 ch, value, f"{what} param {name!r}", spec, self.folders, self.demo.watch_files, local

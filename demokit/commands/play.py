@@ -8,6 +8,7 @@ examples:
   demokit play                      (the bundled default demo)
   demokit play demo.yaml --window --scale 3
   demokit play demo.yaml --start 8:0
+  demokit play demo.yaml --rocket   (live keys from the GNU Rocket editor on localhost:1338)
 """
 
 from __future__ import annotations
@@ -32,6 +33,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--scale", type=_scale, help="screen pixels per framebuffer pixel (default: the largest that fits)"
     )
     parser.add_argument("--start", help="start time (script notation: 12.5, 16b, 4:0, 128r)")
+    parser.add_argument(
+        "--rocket",
+        nargs="?",
+        const="localhost:1338",
+        metavar="HOST:PORT",
+        help="sync with a GNU Rocket editor (default localhost:1338); see docs/sync.md",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -40,6 +48,9 @@ def run(args: argparse.Namespace) -> int:
     from demokit.script import load_demo
 
     demo = scriptargs.load(args)
+    session = _rocket_session(args.rocket)
+    if session is not None:
+        demo = session.bind(demo)
     for warning in demo.warnings:
         print(f"demokit: warning: {warning}", file=sys.stderr)
     start = demo_time(args.start, demo, "--start") or 0.0
@@ -49,9 +60,30 @@ def run(args: argparse.Namespace) -> int:
             fullscreen=not args.window,
             scale=args.scale,
             start=start,
-            load=lambda path: load_demo(path, assets=args.assets),
+            load=lambda path: _bound(session, load_demo(path, assets=args.assets)),
+            sync=session,
         )
     except NoDisplayError as e:
         command = " ".join(["demokit render"] + ([str(args.script)] if args.script else []) + ["-o demo.mp4"])
         print(f"demokit play: {e}. Without a screen, render a video or PNG frames instead: {command}", file=sys.stderr)
         return 1
+
+
+def _rocket_session(address: str | None):
+    """The live session for ``--rocket [HOST:PORT]`` (None without the option)."""
+    if address is None:
+        return None
+    from demokit.errors import UsageError
+    from demokit.sync.client import Client, parse_address
+    from demokit.sync.session import Session
+
+    try:
+        host, port = parse_address(address)
+        client = Client(host, port)
+    except (ValueError, OSError) as e:
+        raise UsageError(f"--rocket {address}: {e}") from None
+    return Session(client, log=lambda line: print(line, flush=True), warn=lambda line: print(line, file=sys.stderr))
+
+
+def _bound(session, demo):
+    return demo if session is None else session.bind(demo)
