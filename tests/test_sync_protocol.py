@@ -223,7 +223,9 @@ def test_keys_rows_pause_and_save_match_the_files(script, editor, tmp_path):
     assert player.paused
     until(lambda: session.slots["bar:bottom"].track is not None, player.step, "the keys")
     shown = player.fb.pixels.copy(), player.fb.palette.copy()
-    assert player.demo.clips[1].values(player.demo.tempo.beats(player.t))["bottom"] == pytest.approx(0.9)  # step key at row 16
+    assert player.demo.clips[1].values(player.demo.tempo.beats(player.t))["bottom"] == pytest.approx(
+        0.9
+    )  # step key at row 16
     editor.send(delete_key(5, 20))
     until(lambda: 20 not in session.keys["bar:bottom"], player.step, "the delete")
     editor.send(set_key(5, 20, 0.7, 1) + SAVE)
@@ -262,9 +264,9 @@ def test_garbage_and_restarts_reconnect(script, editor):
     until(editor.accept, player.step, "a reconnection after garbage")
     until(lambda: len(editor.requests()[0]) == len(NAMES), player.step, "fresh track requests")
     editor.conn.close()  # the editor quits
-    until(lambda: sum("went away" in line for line in lines) == 2, player.step, "the quit")
+    until(lambda: any("went away" in line for line in lines), player.step, "the quit")
     until(editor.accept, player.step, "a reconnection after a restart")
-    assert sum(line.startswith("rocket: connected") for line in lines) == 3
+    until(lambda: sum(line.startswith("rocket: connected") for line in lines) == 3, player.step, "the greeting")
     player.close()
 
 

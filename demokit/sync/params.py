@@ -4,20 +4,24 @@ Every animatable parameter of a clip has a track named ``<clip>:<param>`` (vec3:
 ``<clip>:<param>.x``, ``.y``, ``.z``). Rocket keys sit on the script's musical rows,
 counted from the start of the demo: row = beats × ``tempo.rows_per_beat`` (so rows follow
 tempo changes). A clip's tracks take the clip's local beats, so a :class:`RocketParam`
-turns them back into rows before it evaluates its Rocket track with Rocket's own
-interpolation (:class:`demokit.tracks.Track`, whose step/linear/smooth/ramp are Rocket's).
+turns them back into rows before it evaluates a :class:`RowTrack`: GNU Rocket's
+``sync_get_val`` operation for operation (float32 key values, their difference taken in
+float32 as C does, the rest in double), so values are bit-identical to the C library's.
 A component with no keys keeps the script's own value (a constant or a YAML track).
 """
 
 from __future__ import annotations
 
+from bisect import bisect_right
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, replace
 from typing import Any
 
-from demokit.sync.protocol import KEY_TYPES
+import numpy as np
+
 from demokit.timeline import Clip
-from demokit.tracks import Key, Track
+
+STEP, LINEAR, SMOOTH, RAMP = range(4)
 
 COMPONENTS = ("x", "y", "z")
 
@@ -38,16 +42,49 @@ def track_names(clips: Iterable[Clip], extra: Iterable[str] = ()) -> list[str]:
     return list(dict.fromkeys(names + list(extra)))
 
 
-def rocket_track(keys: Iterable[tuple[int, float, int]]) -> Track | None:
+class RowTrack:
+    """Rocket keys (row, value, type) on rows, evaluated as GNU Rocket's C library does.
+
+    Before the first key the first value, after the last the last value; otherwise the
+    earlier key's type: step holds, linear/smooth/ramp blend with ``t``, ``t²(3 − 2t)``, ``t²``.
+    """
+
+    def __init__(self, keys: Iterable[tuple[int, float, int]]) -> None:
+        ordered = sorted(keys)
+        if not ordered:
+            raise ValueError("a Rocket track needs at least one key")
+        self.keys = tuple((int(r), float(np.float32(v)), int(k)) for r, v, k in ordered)
+        self._rows = [r for r, _, _ in self.keys]
+        values = [v for _, v, _ in self.keys]
+        self._deltas = [float(np.float32(b - a)) for a, b in zip(values, values[1:])]
+
+    def __call__(self, row: float) -> float:
+        i = bisect_right(self._rows, row) - 1
+        if i < 0:
+            return self.keys[0][1]
+        if i >= len(self._deltas):
+            return self.keys[-1][1]
+        r0, v0, kind = self.keys[i]
+        if kind == STEP:
+            return v0
+        t = (row - r0) / (self._rows[i + 1] - r0)
+        if kind == SMOOTH:
+            t = t * t * (3 - 2 * t)
+        elif kind == RAMP:
+            t = t * t
+        return v0 + self._deltas[i] * t
+
+
+def rocket_track(keys: Iterable[tuple[int, float, int]]) -> RowTrack | None:
     """A track over rows from Rocket keys (row, value, type); None without keys."""
-    ks = [Key(float(row), float(value), KEY_TYPES[kind]) for row, value, kind in sorted(keys)]
-    return Track(ks) if ks else None
+    keys = list(keys)
+    return RowTrack(keys) if keys else None
 
 
 class Slot:
     """One Rocket track's current keys as a callable of rows (None: no keys, use the script's)."""
 
-    def __init__(self, track: Track | None = None) -> None:
+    def __init__(self, track: RowTrack | None = None) -> None:
         self.track = track
 
 

@@ -28,9 +28,9 @@ from demokit import assets
 from demokit.effect import Param
 from demokit.errors import InputError
 from demokit.sync import files
-from demokit.sync.params import COMPONENTS, RocketParam, Slot, bind, rocket_track, track_names
+from demokit.sync.params import COMPONENTS, RocketParam, RowTrack, Slot, bind, rocket_track, track_names
 from demokit.timeline import Clip
-from demokit.tracks import Track
+
 from demokit.validate import Checker, did_you_mean
 
 SYNC = ("file", "tracks", "import")
@@ -44,7 +44,7 @@ class SyncSpec:
 
     file: Path
     extra: list[str] = field(default_factory=list)
-    tracks: dict[str, Track] = field(default_factory=dict)
+    tracks: dict[str, RowTrack] = field(default_factory=dict)
 
 
 def is_param_source(node: Node) -> bool:
@@ -153,9 +153,9 @@ class Sources:
                 slots.update((n, Slot(t)) for n, t in self.matching(project, pattern, known).items())
         return [bind(c, slots, rows_per_beat) for c in clips]
 
-    def matching(self, project: files.RocketFile, pattern: str, known: list[str]) -> dict[str, Track | None]:
+    def matching(self, project: files.RocketFile, pattern: str, known: list[str]) -> dict[str, RowTrack | None]:
         """The project's tracks whose names match ``pattern``; a match that names no track is an error."""
-        out: dict[str, Track | None] = {}
+        out: dict[str, RowTrack | None] = {}
         for track in project.tracks:
             if not fnmatch.fnmatchcase(track.name, pattern):
                 continue
