@@ -98,7 +98,7 @@ class Editor:
         """Send bytes cut into ``pieces`` parts, each flushed on its own (split TCP reads)."""
         cuts = np.linspace(0, len(data), pieces + 1).astype(int)
         self.conn.setblocking(True)
-        for a, b in zip(cuts, cuts[1:]):
+        for a, b in zip(cuts, cuts[1:], strict=False):
             self.conn.sendall(data[a:b])
             time.sleep(0.002)
         self.conn.setblocking(False)

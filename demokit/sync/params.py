@@ -56,7 +56,7 @@ class RowTrack:
         self.keys = tuple((int(r), float(np.float32(v)), int(k)) for r, v, k in ordered)
         self._rows = [r for r, _, _ in self.keys]
         values = [v for _, v, _ in self.keys]
-        self._deltas = [float(np.float32(b - a)) for a, b in zip(values, values[1:])]
+        self._deltas = [float(np.float32(b - a)) for a, b in zip(values, values[1:], strict=False)]
 
     def __call__(self, row: float) -> float:
         i = bisect_right(self._rows, row) - 1

@@ -12,8 +12,8 @@ YAML is never touched). Nothing here blocks; a bad message is a warning.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from collections.abc import Callable
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from demokit.sync import client as net

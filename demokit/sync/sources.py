@@ -30,7 +30,6 @@ from demokit.errors import InputError
 from demokit.sync import files
 from demokit.sync.params import COMPONENTS, RocketParam, RowTrack, Slot, bind, rocket_track, track_names
 from demokit.timeline import Clip
-
 from demokit.validate import Checker, did_you_mean
 
 SYNC = ("file", "tracks", "import")
