@@ -9,6 +9,8 @@ examples:
   demokit convert LUDWIG.3DS -o ludwig.asc
   demokit convert walk*.asc -o walk.vue
   demokit convert flight.keys -o flight.vue --fps 60 --force
+  demokit convert tracks.rocket demo.yaml -o keys.yaml   (GNU Rocket keys as script keys)
+  demokit convert demo.yaml --tracks -o demo.rocket      (a script's keys for the editor)
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--fps", type=float, help="output frames per second (.3DS: resample from 30; .keys: for time: keys)"
     )
     parser.add_argument("--list", action="store_true", help="list the importers and exit")
+    parser.add_argument("--tracks", action="store_true", help="write a script's parameter tracks as a .rocket")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -40,7 +43,13 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if not args.inputs or args.output is None:
         raise UsageError("give INPUT… and -o OUTPUT (or --list)")
-    for note in convert(args.inputs, args.output, force=args.force, fps=args.fps):
+    from demokit.sync import convert as rocket
+
+    if rocket.is_rocket_conversion(args.inputs, args.tracks):
+        notes = rocket.convert(args.inputs, args.output, args.force, args.tracks)
+    else:
+        notes = convert(args.inputs, args.output, force=args.force, fps=args.fps)
+    for note in notes:
         print(note, file=sys.stderr)
     print(f"wrote {args.output}")
     return 0

@@ -141,8 +141,6 @@ def parse_rocket(data: bytes, source: Path) -> RocketFile:
         parser.Parse(data, True)
     except expat.ExpatError as e:
         raise InputError(f"not well-formed XML: {expat.ErrorString(e.code)}", source, e.lineno, e.offset + 1) from None
-    if not reader.stack and reader.rows is None and not reader.tracks and not data.strip():
-        raise InputError("the file is empty; expected a GNU Rocket project (<sync><tracks>…)", source)
     return RocketFile(source, reader.tracks, reader.rows)
 
 
