@@ -134,3 +134,41 @@ def test_check_reports_rocket_errors(tmp_path):
     done = run("check", "demo.yaml", cwd=tmp_path)
     assert done.returncode == 1 and "demo.rocket:2:1: track 'sky:nope' matches no parameter" in done.stderr
     assert "Traceback" not in done.stderr
+
+
+def test_rows_follow_tempo_changes_and_vec3_components(tmp_path):
+    from demokit.effect import Param
+    from demokit.sync.params import RocketParam, Slot, bind, rocket_track
+    from demokit.timeline import Clip
+
+    text = SCRIPT.replace(
+        "tempo: {bpm: 120, rows_per_beat: 4}", "tempo: {bpm: 120, rows_per_beat: 4, changes: [{at: 4b, bpm: 60}]}"
+    )
+    (tmp_path / "demo.rocket").write_text(ROCKET)
+    (tmp_path / "demo.yaml").write_text(text.replace("BOTTOM", "0.75"))
+    demo = load_demo(tmp_path / "demo.yaml")
+    track = rocket_track([(0, 0.0, 1), (16, 0.5, 0)])
+    for t in (0.5, 1.9, 2.5, 4.0, 5.5):  # beat 4 is at 2 s; then a beat lasts 1 s
+        beat = demo.tempo.beats(t)
+        assert demo.clips[0].values(beat)["shift"] == track(demo.tempo.rows(t))
+    clip = Clip("obj", "x", 2.0, 6.0, params={"pos": (1.0, 2.0, 3.0)}, specs={"pos": Param("vec3")}, start_beat=4.0)
+    bound = bind(clip, {"obj:pos.y": Slot(rocket_track([(16, 5.0, 0)]))}, 4)
+    assert isinstance(bound.params["pos"], RocketParam)
+    assert bound.values(5.0)["pos"] == (1.0, 5.0, 3.0)  # x and z keep the script's value
+
+
+def test_import_matches_a_pattern_and_the_sync_file_wins(tmp_path):
+    old = ROCKET.replace('value="0.5"', 'value="0.25"').replace(
+        "</tracks>", '<track name="bar:top"><key row="0" value="0.1" interpolation="0"/></track>\n</tracks>'
+    )
+    (tmp_path / "old.rocket").write_text(old)
+    write(tmp_path)
+    text = (tmp_path / "demo.yaml").read_text()
+    imported = "sync: {file: demo.rocket, import: [{file: old.rocket, match: 'bar:*'}]}"
+    (tmp_path / "demo.yaml").write_text(text.replace("sync: demo.rocket", imported))
+    demo = load_demo(tmp_path / "demo.yaml")
+    assert demo.clips[1].values(5.0)["top"] == pytest.approx(0.1)  # imported: bar:* only
+    assert demo.clips[0].values(5.0)["shift"] == 0.5  # sky:shift from the sync file, not old.rocket
+    (tmp_path / "demo.yaml").write_text(text.replace("sync: demo.rocket", imported.replace("bar:*", "*")))
+    demo = load_demo(tmp_path / "demo.yaml")
+    assert demo.clips[0].values(5.0)["shift"] == 0.5  # the sync file still wins over an import

@@ -278,3 +278,25 @@ def test_a_wrong_greeting_is_not_an_editor(editor):
     assert not any(isinstance(e, Connected) for e in events)
     assert "not a Rocket editor" in next(e for e in events if isinstance(e, Disconnected)).reason
     client.close()
+
+
+def test_rows_past_the_end_clamp_without_fighting_the_cursor(script, editor):
+    player, _, _, _ = live_player(script, editor.port)
+    connect(player, editor)
+    reported = len(editor.requests()[1])
+    editor.send(set_row(500))  # the demo has 64 rows
+    until(lambda: player.t > 7.9, player.step, "the clamped seek")
+    for _ in range(5):
+        player.step()
+    assert editor.requests()[1][reported:] == []  # no SET_ROW echoed back over the editor's cursor
+    player.close()
+
+
+def test_extra_tracks_are_asked_for_after_the_parameters(tmp_path, editor):
+    path = tmp_path / "demo.yaml"
+    path.write_text(SCRIPT.replace("sync: demo.rocket", "sync: {file: demo.rocket, tracks: ['fx:flash', 'cam']}"))
+    player, _, _, _ = live_player(path, editor.port)
+    until(editor.accept, player.step, "the player to connect")
+    until(lambda: len(editor.requests()[0]) == len(NAMES) + 2, player.step, "the track requests")
+    assert editor.requests()[0] == NAMES + ["fx:flash", "cam"]
+    player.close()

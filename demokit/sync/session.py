@@ -64,7 +64,7 @@ class Session:
         """Once per frame: report the row, then apply what the editor sent."""
         tempo = player.demo.tempo
         if self.client.connected:
-            row = math.floor(tempo.rows(player.clock.time()) + _EPS)
+            row = self._row(player)
             if row != self._last_row and row >= 0:
                 self.client.send(protocol.set_row(row))
                 self._last_row = row
@@ -77,7 +77,7 @@ class Session:
                 self._disconnected(event)
             elif isinstance(event, protocol.SetRow):
                 player.seek(tempo.seconds_at_row(event.row), "rocket row")
-                self._last_row = event.row
+                self._last_row = self._row(player)  # the row shown (clamped to the demo): no echo
             elif isinstance(event, protocol.Pause):
                 if event.paused != player.paused:
                     player.handle("space")
@@ -91,6 +91,10 @@ class Session:
             self.slots[name].track = rocket_track((r, v, k) for r, (v, k) in self.keys[name].items())
         for problem, count in problems.items():
             self.warn(f"rocket: {problem}; ignored" + (f" ({count} messages)" if count > 1 else ""))
+
+    @staticmethod
+    def _row(player: Player) -> int:
+        return math.floor(player.demo.tempo.rows(player.clock.time()) + _EPS)
 
     def _connected(self, event: net.Connected, dirty: set[str]) -> None:
         self.log(f"rocket: connected to the editor at {event.address}; it holds the keys now")
