@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 import pytest
+from test_window_xvfb import stop, wait_for, x_display  # noqa: F401  (x_display: a fixture)
 
 from demokit import pngio
 from demokit.sync.framelog import frame_hash
@@ -73,26 +74,6 @@ def editor_binary() -> str:
     return done.stdout.strip().splitlines()[-1]
 
 
-def wait_for(predicate, what, timeout=30.0):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        result = predicate()
-        if result:
-            return result
-        time.sleep(0.01)
-    raise AssertionError(f"timed out waiting for {what}")
-
-
-def stop(proc):
-    if proc.poll() is None:
-        proc.terminate()
-        try:
-            proc.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-
-
 def frames(log: Path):
     """(monotonic, t, hash) per presented frame so far."""
     if not log.exists():
@@ -121,26 +102,12 @@ def rendered(folder: Path, t: float, env) -> str:
 
 @pytest.fixture
 def desktop(request):
-    """DISPLAY of a fresh Xvfb with openbox; both stopped by PID afterwards."""
+    """The environment for programs on a fresh Xvfb + openbox (stopped by PID afterwards)."""
     missing = [t for t in TOOLS if shutil.which(t) is None]
     if missing:
         pytest.skip(f"needs {', '.join(missing)} (apt: xvfb openbox xdotool; .ci/run installs them)")
-    read, write = os.pipe()
-    xvfb = subprocess.Popen(
-        ["Xvfb", "-displayfd", str(write), "-screen", "0", "1280x720x24", "-nolisten", "tcp"],
-        pass_fds=(write,),
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    request.addfinalizer(lambda: stop(xvfb))
-    os.close(write)
-    with os.fdopen(read) as f:
-        number = f.readline().strip()
-    assert number.isdigit(), "Xvfb did not report its display number"
-    env = dict(os.environ, DISPLAY=f":{number}")
-    env.pop("SDL_VIDEODRIVER", None)
-    wm = subprocess.Popen(["openbox"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    request.addfinalizer(lambda: stop(wm))
+    env = dict(os.environ, DISPLAY=request.getfixturevalue("x_display"))
+    env.pop("SDL_VIDEODRIVER", None)  # conftest's dummy driver: this player needs the real window
     return env
 
 
@@ -197,7 +164,8 @@ def test_the_real_editor_drives_the_player(desktop, tmp_path, request):
         pressed = time.monotonic()
         xdo(env, "key", "Return")
         changed = wait_for(
-            lambda: next((f for f in frames(log) if f[0] > pressed and f[2] != before), None), "the edited frame"
+            lambda p=pressed, b=before: next((f for f in frames(log) if f[0] > p and f[2] != b), None),
+            "the edited frame",
         )
         latencies.append((changed[0] - pressed) * 1000)
     print(
