@@ -172,6 +172,9 @@ def test_the_real_editor_drives_the_player(desktop, tmp_path, request):
         f"\nkey press -> changed frame: {', '.join(f'{ms:.1f}' for ms in latencies)} ms; "
         f"median {statistics.median(latencies):.1f} ms"
     )
+    shown_at = [f[0] for f in frames(log)[-100:]]
+    period = statistics.median(b - a for a, b in zip(shown_at, shown_at[1:], strict=False)) * 1000
+    print(f"median frame period meanwhile: {period:.1f} ms")
     edited = frames(log)[-1][2]
 
     xdo(env, "key", "ctrl+e")  # Remote Export: SAVE_TRACKS

@@ -300,3 +300,30 @@ def test_extra_tracks_are_asked_for_after_the_parameters(tmp_path, editor):
     until(lambda: len(editor.requests()[0]) == len(NAMES) + 2, player.step, "the track requests")
     assert editor.requests()[0] == NAMES + ["fx:flash", "cam"]
     player.close()
+
+
+def test_a_bad_rocket_address_is_a_usage_error(script):
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-m", "demokit", "play", str(script), "--rocket", "localhost:99999"],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 2 and "--rocket localhost:99999: port '99999'" in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_tracks_added_by_a_reload_are_asked_for_once(script, editor):
+    player, session, lines, _ = live_player(script, editor.port)
+    connect(player, editor)
+    text = script.read_text().replace(
+        "bottom: 0.6}}", "bottom: 0.6}}\n  - {effect: plasma, name: sea, start: 0, end: 1:0}"
+    )
+    script.write_text(text)
+    player.reload()
+    until(lambda: len(editor.requests()[0]) == len(NAMES) + 3, player.step, "the new clip's tracks")
+    assert editor.requests()[0][len(NAMES) :] == ["sea:speed", "sea:scale", "sea:shift"]
+    assert session.slots["sea:speed"].track is None
+    player.close()

@@ -48,11 +48,14 @@ class Session:
         self.sync_file = demo.sync.file if demo.sync else None
         self._rows = max(1, math.ceil(demo.tempo.rows(demo.duration)))
         for name in self.names:
-            if name not in self.slots:
+            if name in self.slots:
+                continue
+            self.keys[name] = {}
+            if self.client.connected:  # the editor holds the keys: start from its answer
+                self.slots[name] = Slot()
+                self._request(name)
+            else:
                 self.slots[name] = Slot(demo.sync.tracks.get(name) if demo.sync else None)
-                self.keys[name] = {}
-                if self.client.connected:
-                    self._request(name)
         demo.clips = [bind(c, self.slots, demo.tempo.rows_per_beat) for c in demo.clips]
         return demo
 
