@@ -172,3 +172,16 @@ def test_import_matches_a_pattern_and_the_sync_file_wins(tmp_path):
     (tmp_path / "demo.yaml").write_text(text.replace("sync: demo.rocket", imported.replace("bar:*", "*")))
     demo = load_demo(tmp_path / "demo.yaml")
     assert demo.clips[0].values(5.0)["shift"] == 0.5  # the sync file still wins over an import
+
+
+def test_import_reads_the_players_track_files(tmp_path):
+    (tmp_path / "export").mkdir()
+    key = struct.pack("<i", 1) + struct.pack("<ifB", 0, 0.125, 0)
+    (tmp_path / "export" / files.track_file_name("sync", "bar:top")).write_bytes(key)
+    write(tmp_path)
+    text = (tmp_path / "demo.yaml").read_text()
+    imported = "sync: {file: demo.rocket, import: [{file: 'export/sync_*.track'}]}"
+    (tmp_path / "demo.yaml").write_text(text.replace("sync: demo.rocket", imported))
+    assert load_demo(tmp_path / "demo.yaml").clips[1].values(5.0)["top"] == 0.125
+    (tmp_path / "demo.yaml").write_text(text.replace("sync: demo.rocket", imported.replace("export", "nowhere")))
+    assert "no file matches 'nowhere/sync_*.track'" in errors(tmp_path / "demo.yaml")[0]
