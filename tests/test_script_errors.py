@@ -59,11 +59,11 @@ CASES = {
     "yaml syntax": ("clips: [\n  {effect: solid\n", "3:1: invalid YAML: expected ',' or '}', but got '<stream end>'"),
     "not a mapping": (
         "- 1\n- 2\n",
-        "1:1: the script: expected a mapping with keys title, screen, assets, palette, music, tempo, clips, palette_events, markers, duration, got a list",
+        "1:1: the script: expected a mapping with keys title, screen, assets, palette, music, tempo, clips, palette_events, markers, duration, sync, got a list",
     ),
     "unknown key": (
         "tmepo: {bpm: 120}\n",
-        "1:1: unknown key 'tmepo' in the script (did you mean 'tempo'?); valid keys: title, screen, assets, palette, music, tempo, clips, palette_events, markers, duration",
+        "1:1: unknown key 'tmepo' in the script (did you mean 'tempo'?); valid keys: title, screen, assets, palette, music, tempo, clips, palette_events, markers, duration, sync",
     ),
     "duplicate key": ("title: a\ntitle: b\n", "2:1: duplicate key 'title' in the script"),
     "wrong type": ("tempo: {bpm: fast}\n", "1:14: tempo bpm: expected a number, got 'fast'"),
