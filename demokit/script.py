@@ -385,9 +385,9 @@ class _Reader:
                 ch.error(key, f"{what}: unknown parameter {name!r}" + did_you_mean(name, list(specs), "parameters"))
                 continue
             if is_param_source(value):
-                rows_per_beat = tempo.rows_per_beat
+                track = f"{track_base}:{name}"
                 out[name] = self.rocket.param(
-                    value, f"{what} param {name!r}", spec, f"{track_base}:{name}", start_beat, rows_per_beat
+                    value, f"{what} param {name!r}", spec, track, start_beat, tempo.rows_per_beat
                 )
                 continue
             out[name] = param_value(
