@@ -3,6 +3,8 @@
 Inputs: one .asc (a one-frame VUE), several .asc files (walk0000.asc …, one per frame:
 motion is fitted per object), a .3DS file (its keyframer, every frame of the segment),
 or a .keys file (hand-made camera/object paths, see docs/convert.md). Plugins add more.
+GNU Rocket: a .rocket or .track file to YAML keys, and a script's tracks to a .rocket
+(--tracks); see docs/sync.md.
 
 examples:
   demokit convert PCMAG.3DS -o pcmag.vue
@@ -25,7 +27,9 @@ from demokit.convert.run import convert
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("inputs", nargs="*", type=Path, metavar="INPUT", help="files to convert")
-    parser.add_argument("-o", "--output", type=Path, help="output file: .vue (animation) or .asc (meshes)")
+    parser.add_argument(
+        "-o", "--output", type=Path, help="output file: .vue (animation), .asc (meshes), .yaml or .rocket (Rocket keys)"
+    )
     parser.add_argument("--force", action="store_true", help="replace an existing output file")
     parser.add_argument(
         "--fps", type=float, help="output frames per second (.3DS: resample from 30; .keys: for time: keys)"
