@@ -179,7 +179,10 @@ def test_the_real_editor_drives_the_player(desktop, tmp_path, request):
 
     xdo(env, "key", "ctrl+e")  # Remote Export: SAVE_TRACKS
     wait_for(lambda: "rocket: saved" in out.read_text(), "the player to save")
-    stop(player)
+    shown_window = xdo(env, "search", "--pid", str(player.pid)).split()[0]
+    xdo(env, "windowactivate", "--sync", shown_window)
+    xdo(env, "key", "Escape")  # quit the player as a user does
+    assert player.wait(timeout=30) == 0
     stop(editor)
     assert 'row="8" value="0.625"' in (tmp_path / "demo.rocket").read_text()
     assert "sky:shift" not in (tmp_path / "demo.yaml").read_text()  # the YAML is never rewritten
