@@ -327,3 +327,14 @@ def test_tracks_added_by_a_reload_are_asked_for_once(script, editor):
     assert editor.requests()[0][len(NAMES) :] == ["sea:speed", "sea:scale", "sea:shift"]
     assert session.slots["sea:speed"].track is None
     player.close()
+
+
+def test_a_save_without_a_sync_file_says_how_to_keep_the_keys(tmp_path, editor):
+    path = tmp_path / "demo.yaml"
+    path.write_text(SCRIPT.replace("sync: demo.rocket\n", ""))
+    player, _, _, warnings = live_player(path, editor.port)
+    connect(player, editor)
+    editor.send(set_key(0, 0, 2.0, 1) + SAVE)
+    until(lambda: warnings, player.step, "the warning")
+    assert "no 'sync:' file" in warnings[0] and list(tmp_path.iterdir()) == [path]
+    player.close()

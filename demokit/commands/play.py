@@ -15,9 +15,14 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import TYPE_CHECKING
 
 from demokit import scriptargs
 from demokit.commands.render import demo_time
+
+if TYPE_CHECKING:
+    from demokit.script import Demo
+    from demokit.sync.session import Session
 
 
 def _scale(text: str) -> int:
@@ -69,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
         return 1
 
 
-def _rocket_session(address: str | None):
+def _rocket_session(address: str | None) -> Session | None:
     """The live session for ``--rocket [HOST:PORT]`` (None without the option)."""
     if address is None:
         return None
@@ -85,5 +90,5 @@ def _rocket_session(address: str | None):
     return Session(client, log=lambda line: print(line, flush=True), warn=lambda line: print(line, file=sys.stderr))
 
 
-def _bound(session, demo):
+def _bound(session: Session | None, demo: Demo) -> Demo:
     return demo if session is None else session.bind(demo)
