@@ -144,9 +144,12 @@ class Player:
         watch_interval: float = WATCH_INTERVAL,
         log: Callable[[str], None] = print,
         now: Callable[[], float] = time.monotonic,
+        sync=None,
     ) -> None:
         self.version = Version.of(demo, runner)
         self.fallback: Version | None = None  # the version a reload replaced, until that reload fails
+        #: A live sync session (demokit.sync.session.Session), updated at the start of each step.
+        self.sync = sync
         self.display = display
         self.load, self.clock_for, self.frame_step, self.log, self.now = load, clock_for, frame_step, log, now
         self.watch_interval = watch_interval
@@ -190,6 +193,8 @@ class Player:
         if self._last_step is not None and now > self._last_step:
             self.fps += (1.0 / (now - self._last_step) - self.fps) * (0.1 if self.fps else 1.0)
         self._last_step = now
+        if self.sync is not None:
+            self.sync.update(self)
         if now >= self._next_check:
             self._next_check = now + self.watch_interval
             if _snapshot(list(self._watched)) != self._watched:
@@ -274,6 +279,10 @@ class Player:
             self.reload()
         return True
 
+    def seek(self, t: float, what: str = "seek") -> None:
+        """Jump to ``t`` (clamped to the demo), as the seek keys do; logged as ``what``."""
+        self._seek(t, what)
+
     def _seek(self, t: float, what: str = "seek") -> None:
         t = min(max(t, 0.0), max(self.demo.duration - self.frame_step, 0.0))
         if self.loop and not (self.loop.start <= t < self.loop.end):
@@ -357,6 +366,8 @@ class Player:
 
     def close(self) -> None:
         self.clock.close()
+        if self.sync is not None:
+            self.sync.close()
 
 
 def play(
@@ -366,9 +377,11 @@ def play(
     scale: int | None = None,
     start: float = 0.0,
     load: Callable[[Path], Demo] = load_demo,
+    sync=None,
 ) -> int:
     """Play ``demo`` in a window until Esc (raises NoDisplayError without a screen)."""
     from demokit.display import Display
+    from demokit.sync.framelog import FrameLog
 
     def log(line: str) -> None:
         print(line, flush=True)
@@ -377,7 +390,8 @@ def play(
     display = Display(demo.width, demo.height, demo.pixel_aspect, fullscreen=fullscreen, scale=scale, title=demo.title)
     try:
         prepare(runner, display, log)
-        player = Player(demo, display=display, runner=runner, start=start, load=load, log=log)
+        player = Player(demo, display=display, runner=runner, start=start, load=load, log=log, sync=sync)
+        frames = FrameLog.from_environment()
         player.log(
             f"start t={player.t!r} screen={display.size[0]}x{display.size[1]} scale={display.layout.sx}x{display.layout.sy}"
         )
@@ -385,10 +399,12 @@ def play(
         deadline = time.monotonic()
         try:
             while player.step(display.poll()):
+                frames.presented(player)
                 deadline = max(deadline + period, time.monotonic() - period)
                 time.sleep(max(0.0, deadline - time.monotonic()))
         finally:
             player.close()
+            frames.close()
     finally:
         display.close()
     return 0
