@@ -335,12 +335,12 @@ class _Reader:
             return
         start = span[0] if span else 0.0
         start_beat = self.demo.tempo.beats(start)
-        track_base = name or self.unique(effect)
+        track_base = name if name is not None else self.unique(effect)  # Rocket tracks are named after the clip
         params = self.params(f.get("params"), what, info.cls.params, start, start_beat, track_base)
         if None in (span, layer, prange, params) or ("name" in f and name is None):
             return
         if name is None:
-            name = self.unique(effect)
+            name = track_base
         elif name in self.names:
             ch.error(f["name"], f"{what}: duplicate clip name {name!r}")
             return
