@@ -6,6 +6,7 @@ Examples:
       --texture BENEDETI.BMP --texture METAL7.BMP --texture "SKY TEXTURE=SKY.BMP" -o temple.png
   demokit scene LUDWIG.ASC --vue LUDWIG.VUE --shading gouraud      (window: Space, ←/→, Esc)
   demokit scene LUDWIG.ASC --vue LUDWIG.VUE --texture TEXTURE.BMP --bench 200
+  demokit scene BoxAnimated.gltf --time 1.5 -o box.png      (glTF/OBJ: textures come from the file)
 
 --texture MATERIAL=IMAGE maps a material by name; a bare IMAGE goes to the materials
 whose name contains its file name (SAND.BMP → "SAND TEXTURE"), else to every material.
@@ -25,10 +26,13 @@ from demokit.errors import InputError, UsageError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", type=Path, help="scene: .asc (or a .3d mesh)")
+    p.add_argument("file", type=Path, help="scene: .asc, .gltf, .glb or .obj (or a .3d mesh)")
     p.add_argument("--vue", type=Path, help="animation to play on the scene: a .vue file, or a key file (.keys)")
     p.add_argument(
         "--frame", type=float, default=None, help="frame to render (fractions interpolate); default: the first"
+    )
+    p.add_argument(
+        "--time", type=float, default=None, help="time in seconds to render (frame = time × 30); instead of --frame"
     )
     p.add_argument("--size", default="640x480", help="image size WxH (default 640x480)")
     p.add_argument(
@@ -75,7 +79,7 @@ def build_renderer(args):
             loaded[path] = load_texture(path)
         return loaded[path]
 
-    textures = {m: tex(p) for m, p in by_material.items()}
+    textures = {**getattr(scene, "textures", {}), **{m: tex(p) for m, p in by_material.items()}}
     default = tex(default_path) if default_path else None
     shading = args.shading or ("texture_gouraud" if textures or default is not None else "gouraud")
     try:
@@ -117,6 +121,7 @@ def _texture_args(values: list[str], materials: list[str]) -> tuple[dict[str, Pa
 
 
 def run(args) -> int:
+    from demokit.engine.playback import CLIP_FPS
     from demokit.framebuffer import Framebuffer
     from demokit.raster import SHADINGS
 
@@ -130,6 +135,12 @@ def run(args) -> int:
     renderer = build_renderer(args)
     first, last = renderer.frame_range
     frame = first if args.frame is None else args.frame
+    if args.time is not None:
+        if args.frame is not None:
+            raise UsageError("--frame and --time: give one of them")
+        frame = args.time * CLIP_FPS
+        if not first <= frame <= last:
+            raise UsageError(f"--time {args.time:g}: expected seconds in 0..{last / CLIP_FPS:g}")
     if not first <= frame <= last:
         raise UsageError(f"--frame {args.frame:g}: expected a frame in {first}..{last}")
     fb = Framebuffer(width, height)

@@ -7,6 +7,10 @@ apply M(t) to the stored world vertices directly. Between two frames the transfo
 interpolated (rotation by slerp, scale and translation linearly) before composing.
 An instanced object repeats its name within a frame: the n-th occurrence is instance n,
 and every instance draws the one mesh of that name.
+
+A glTF scene carries its own clip (node animation in seconds); played without a VUE it
+is sampled at :data:`CLIP_FPS` frames per second, so frame 45 is time 1.5 s and
+fractional frames are exact times, not interpolated frames.
 """
 
 from __future__ import annotations
@@ -20,10 +24,13 @@ import numpy as np
 from demokit.engine.camera import Camera
 from demokit.engine.transform import Pose, interpolate
 from demokit.formats import model
+from demokit.formats.gltf_model import camera_frame
 
 #: How far behind an orthographic viewport's centre the stand-in perspective camera sits,
 #: in viewport widths: far enough that perspective is negligible (the raster only projects).
 ORTHO_DISTANCE = 50.0
+#: Frames per second at which an imported scene's clip (seconds) is played as frames.
+CLIP_FPS = 30.0
 
 _ORTHO_DIRECTIONS = {
     "top": (0.0, 0.0, -1.0),
@@ -84,10 +91,13 @@ class Playback:
         self._poses = [self._frame_poses(f) for f in frames]
         self._animated = {name for poses in self._poses for name, _ in poses}
         self._rest = self._rest_poses() if vue is not None and vue.version is not None else {}
+        self.clip = getattr(scene, "clip", None) if vue is None else None
 
     @property
     def frame_range(self) -> tuple[int, int]:
         """First and last frame numbers (0, 0 without animation)."""
+        if self.clip is not None:
+            return 0, math.ceil(self.clip.duration * CLIP_FPS - 1e-9)
         return (self._numbers[0], self._numbers[-1]) if self._numbers else (0, 0)
 
     def _frame_poses(self, frame: model.VueFrame) -> dict[tuple[str, int], tuple[Pose, model.Morph | None]]:
@@ -125,6 +135,8 @@ class Playback:
 
     def state(self, frame: float) -> SceneState:
         """Objects, lights and camera at ``frame`` (clamped to the animation's range)."""
+        if self.clip is not None:
+            return self._clip_state(frame)
         out = SceneState(frame)
         scene = self.scene
         for i, mesh in enumerate(scene.meshes):
@@ -150,6 +162,20 @@ class Playback:
             out.camera = _lerp_camera(
                 viewport_camera(vpa), viewport_camera(vpb) if vpb is not None and vpb.kind == vpa.kind else None, s
             )
+        return out
+
+    def _clip_state(self, frame: float) -> SceneState:
+        """An imported scene's nodes and camera at time ``frame / CLIP_FPS``."""
+        t = max(frame, 0.0) / CLIP_FPS
+        out = SceneState(frame, lights=[_copy_light(light) for light in self.scene.lights])
+        for i, m in enumerate(self.clip.mesh_matrices(t)):
+            out.objects.append(ObjectState(i, Pose(m[:3, :3].copy(), m[:3, 3].copy())))
+        if self.clip.camera_node is not None:
+            world = self.clip.worlds(t)[self.clip.camera_node]
+            lens = self.clip.lens
+            position, forward, up = camera_frame(world)
+            eye = position - forward * lens.back
+            out.camera = Camera(eye, eye + forward, 0.0, lens.fov, near=lens.near, far=lens.far, up=up)
         return out
 
     def _morph_vertices(self, ma: model.Morph | None, mb: model.Morph | None, s: float) -> np.ndarray | None:

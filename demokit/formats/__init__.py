@@ -27,6 +27,7 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".gif", ".tga", ".pcx", ".tif", ".tif
 __all__ = [
     "Camera",
     "IMAGE_SUFFIXES",
+    "IMPORTED_SCENE_SUFFIXES",
     "Light",
     "Mesh",
     "Morph",
@@ -58,16 +59,31 @@ def _text(data: bytes) -> str:
     return data.decode("latin-1")
 
 
+#: Scene files besides 3D Studio's: glTF 2.0 and Wavefront OBJ (with MTL materials).
+IMPORTED_SCENE_SUFFIXES = (".gltf", ".glb", ".obj")
+
+
 def load_scene(path: str | Path) -> Scene:
-    """A scene from an ASC export, or a one-mesh scene from a ``.3D`` mesh."""
+    """A scene from an ASC export, a one-mesh scene from a ``.3D`` mesh, or an imported
+    glTF / OBJ scene (an :class:`ImportedScene`, with its textures and animation)."""
     path = Path(path)
     suffix = path.suffix.lower()
+    if suffix in (".gltf", ".glb"):
+        from demokit.formats.gltf import load_gltf
+
+        return load_gltf(path)
+    if suffix == ".obj":
+        from demokit.formats.obj import load_obj
+
+        return load_obj(path)
     if suffix == ".asc":
         scene = _parse(path, lambda data: parse_asc(_text(data)))
     elif suffix == ".3d":
         scene = Scene(meshes=[_parse(path, lambda data: parse_3d(_text(data), path.stem))])
     else:
-        raise InputError(f"not a scene file: expected .asc or .3d, got {path.suffix or 'no suffix'!r}", file=path)
+        raise InputError(
+            f"not a scene file: expected .asc, .3d, .gltf, .glb or .obj, got {path.suffix or 'no suffix'!r}", file=path
+        )
     scene.source = path
     return scene
 
@@ -83,13 +99,13 @@ def load_vue(path: str | Path) -> Vue:
 def load(path: str | Path) -> Scene | Vue | Mesh | tuple[np.ndarray, np.ndarray]:
     """Read any supported file by its suffix.
 
-    ``.asc`` → Scene, ``.vue`` → Vue, ``.3d`` → Mesh (named after the file stem),
+    ``.asc`` → Scene, ``.gltf``/``.glb``/``.obj`` → ImportedScene, ``.vue`` → Vue, ``.3d`` → Mesh (named after the file stem),
     ``.bmp`` → (pixels, palette) exactly as stored (8-bit only), other images →
     a 256×256 texture as :func:`load_texture` makes it.
     """
     path = Path(path)
     suffix = path.suffix.lower()
-    if suffix == ".asc":
+    if suffix == ".asc" or suffix in IMPORTED_SCENE_SUFFIXES:
         return load_scene(path)
     if suffix == ".vue":
         return load_vue(path)
@@ -100,7 +116,7 @@ def load(path: str | Path) -> Scene | Vue | Mesh | tuple[np.ndarray, np.ndarray]
     if suffix in IMAGE_SUFFIXES:
         return load_texture(path)
     raise InputError(
-        f"unknown file type {path.suffix or '(no suffix)'!r}: expected .asc, .vue, .3d, .bmp or an "
+        f"unknown file type {path.suffix or '(no suffix)'!r}: expected .asc, .gltf, .glb, .obj, .vue, .3d, .bmp or an "
         f"image ({', '.join(IMAGE_SUFFIXES)})",
         file=path,
     )

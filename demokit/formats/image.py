@@ -27,9 +27,20 @@ def load_texture(path: str | Path, size: int = 256) -> tuple[np.ndarray, np.ndar
         if is_8bit_bmp(data):
             pixels, palette = parse_bmp(data)
             return resize_nearest(pixels, size), palette
-        return _via_pygame(path, size)
+        return _via_pygame(str(path), size)
     except InputError as e:
         raise e.at(path) from None
+
+
+def texture_from_bytes(data: bytes, name: str, size: int = 256) -> tuple[np.ndarray, np.ndarray]:
+    """A texture from image bytes held elsewhere (a glTF buffer or data URI); ``name``
+    (a file name or MIME subtype such as ``x.png``) tells pygame the format."""
+    import io
+
+    if is_8bit_bmp(data):
+        pixels, palette = parse_bmp(data)
+        return resize_nearest(pixels, size), palette
+    return _via_pygame(io.BytesIO(data), size, name)
 
 
 def resize_nearest(pixels: np.ndarray, size: int) -> np.ndarray:
@@ -42,11 +53,11 @@ def resize_nearest(pixels: np.ndarray, size: int) -> np.ndarray:
     return np.ascontiguousarray(pixels[rows[:, None], cols[None, :]])
 
 
-def _via_pygame(path: Path, size: int) -> tuple[np.ndarray, np.ndarray]:
+def _via_pygame(source, size: int, name: str = "") -> tuple[np.ndarray, np.ndarray]:
     import pygame  # lazily: parsers and the engine stay importable without it
 
     try:
-        surface = pygame.image.load(str(path))
+        surface = pygame.image.load(source, name) if name else pygame.image.load(source)
     except (pygame.error, FileNotFoundError) as e:
         raise InputError(f"cannot read image: {e}") from None
     if surface.get_bitsize() == 8 and surface.get_palette() is not None:
