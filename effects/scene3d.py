@@ -1,4 +1,5 @@
-"""A 3D Studio scene played by the engine: ASC geometry, VUE or key-file animation.
+"""A 3D Studio scene played by the engine: ASC geometry, VUE or key-file animation;
+or a glTF / OBJ scene with the textures and (glTF) node animation its file carries.
 
 The animation frame follows the clip's time at ``fps`` (30, as 3D Studio renders), or a
 keyframed ``frame`` parameter when it is set (scrub, hold, play backwards, sync to a
@@ -39,7 +40,8 @@ def parse_texture_list(text: str) -> tuple[dict[str, str], list[str]]:
 
 
 class Scene3D(Effect):
-    """Plays a 3D Studio ASC scene with its VUE (or key-file) animation in any shading mode.
+    """Plays a 3D Studio ASC scene with its VUE (or key-file) animation, or a glTF/OBJ
+    scene with its own animation and textures, in any shading mode.
 
     Palette: the engine fills the clip's range with the materials' colours and shades
     (at least 9 entries; entry ``lo`` is the background).
@@ -47,7 +49,7 @@ class Scene3D(Effect):
 
     name = "scene3d"
     params = {
-        "scene": Param("path", None, doc="the .asc (or .3d) scene file"),
+        "scene": Param("path", None, doc="the scene file: .asc, .gltf, .glb or .obj (or a .3d mesh)"),
         "animation": Param(
             "path", None, doc="a .vue animation or a key file (.keys / .yaml); none: the scene as exported"
         ),
@@ -95,7 +97,7 @@ class Scene3D(Effect):
             self.renderer = Renderer(
                 scene,
                 vue,
-                textures={m: cache[p] for m, p in paths.items()},
+                textures={**getattr(scene, "textures", {}), **{m: cache[p] for m, p in paths.items()}},
                 default_texture=cache[default] if default else None,
                 shading=setting(ctx, self, "shading"),
                 palette_range=ctx.palette_range,

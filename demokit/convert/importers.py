@@ -20,9 +20,12 @@ third-party plugins::
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from demokit import plugins
 from demokit.convert.asc_sequence import order_sequence, sequence_to_vue
@@ -111,7 +114,46 @@ class KeyFileImporter(Importer):
         return Imported(vue=load_keyfile(paths[0], options.fps))
 
 
-BUILTIN_IMPORTERS = (AscImporter, ThreeDSImporter, KeyFileImporter)
+class SceneFileImporter(Importer):
+    name = "scene"
+    description = "glTF 2.0 (.gltf, .glb) and Wavefront OBJ scenes; a glTF animation sampled at every frame"
+    suffixes = (".gltf", ".glb", ".obj")
+
+    def read(self, paths: list[Path], options: Options) -> Imported:
+        from demokit.formats import load_scene
+
+        scene = load_scene(paths[0])
+        return Imported(vue=clip_to_vue(scene, options.fps or 30.0), scene=scene, notes=list(scene.notes))
+
+
+def clip_to_vue(scene, fps: float) -> Vue:
+    """An imported scene's clip sampled at ``fps`` as a VERSION 201 VUE: the meshes are
+    stored at their t = 0 pose, so each transform is the pose relative to it."""
+    from demokit.engine.playback import CLIP_FPS, Playback
+    from demokit.engine.renderer import auto_camera
+    from demokit.formats.gltf_scene import roll_for
+    from demokit.formats.model import Transform, Viewport, VueFrame, fov_to_lens
+
+    playback = Playback(scene)
+    fallback = auto_camera(scene)
+    last = playback.frame_range[1] / CLIP_FPS * fps
+    vue = Vue(version=201)
+    for number in range(int(math.ceil(last - 1e-9)) + 1):
+        state = playback.state(number / fps * CLIP_FPS)
+        frame = VueFrame(number)
+        for obj in state.objects:
+            frame.transforms.append(
+                Transform(scene.meshes[obj.mesh].name, obj.pose.matrix.T.copy(), obj.pose.translation)
+            )
+        cam = state.camera or fallback
+        forward = cam.target - cam.position
+        roll = roll_for(cam.position, forward / np.linalg.norm(forward), cam.basis()[1]) if state.camera else cam.roll
+        frame.viewport = Viewport("camera", cam.position, cam.target, roll, fov_to_lens(cam.fov))
+        vue.frames.append(frame)
+    return vue
+
+
+BUILTIN_IMPORTERS = (AscImporter, ThreeDSImporter, KeyFileImporter, SceneFileImporter)
 
 
 class _Builtins:
