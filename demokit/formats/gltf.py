@@ -31,17 +31,12 @@ def load_gltf(path: str | Path, animation: int | None = 0) -> ImportedScene:
     """The scene in a glTF file, with files it names read from beside it."""
     path = Path(path)
 
-    def resolve(uri: str) -> bytes:
-        target = path.parent / uri
-        try:
-            return read_bytes(target)
-        except InputError as e:
-            raise InputError(f"{e.message} (named by {path.name})", target) from None
-
     data = read_bytes(path)
     try:
-        scene = parse_gltf(data, resolve, animation)
+        scene = parse_gltf(data, lambda uri: read_bytes(path.parent / uri), animation)
     except InputError as e:
-        raise (e if e.file is not None else e.at(path)) from None
+        if e.file is None:
+            raise e.at(path) from None
+        raise InputError(f"{e.message} of {path.name}", e.file) from None
     scene.source = path
     return scene

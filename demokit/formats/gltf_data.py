@@ -103,7 +103,10 @@ def read_uri(uri: str, where: str, resolve: Resolver) -> bytes:
         return decode_data_uri(uri, where)
     if "://" in uri:
         raise InputError(f"{where}.uri {uri!r}: only data URIs and relative file paths are supported")
-    return resolve(urllib.parse.unquote(uri))
+    try:
+        return resolve(urllib.parse.unquote(uri))
+    except InputError as e:
+        raise InputError(f"{e.message}, named by {where}.uri", e.file) from None
 
 
 class Document:
