@@ -21,6 +21,15 @@ Y_UP_TO_Z_UP = np.array([[1.0, 0, 0, 0], [0, 0, -1.0, 0], [0, 1.0, 0, 0], [0, 0,
 Texture = tuple[np.ndarray, np.ndarray]
 
 
+def unique_name(name: str, taken: set[str]) -> str:
+    """``name``, or ``name.2``, ``name.3`` … when taken; the result is added to ``taken``."""
+    out, k = name, 2
+    while out in taken:
+        out, k = f"{name}.{k}", k + 1
+    taken.add(out)
+    return out
+
+
 def camera_frame(world: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(position, forward, up) of a glTF camera node (it looks along its local −Z, +Y up)."""
     position = world[:3, 3].copy()

@@ -18,7 +18,7 @@ from demokit.errors import InputError
 from demokit.formats import model
 from demokit.formats.gltf_anim import INTERPOLATIONS, PATHS, Animation, Channel, NodeGraph
 from demokit.formats.gltf_data import Document, read_uri
-from demokit.formats.gltf_model import Y_UP_TO_Z_UP, ImportedScene, Lens, SceneClip, camera_frame
+from demokit.formats.gltf_model import Y_UP_TO_Z_UP, ImportedScene, Lens, SceneClip, camera_frame, unique_name
 from demokit.formats.image import texture_from_bytes
 
 #: Aspect ratio assumed for a perspective camera that gives none (the default 640×480).
@@ -53,7 +53,7 @@ def build_scene(doc: Document, animation: int | None = 0) -> ImportedScene:
         if node.mesh is None:
             continue
         mesh = _mesh(doc, node.mesh, worlds0[n], materials, scene.notes)
-        mesh.name = _unique(node.name or (g.meshes[node.mesh].name) or f"node{n}", names)
+        mesh.name = unique_name(node.name or (g.meshes[node.mesh].name) or f"node{n}", names)
         if not len(mesh.faces):
             continue
         scene.meshes.append(mesh)
@@ -116,14 +116,6 @@ def _inverse(m: np.ndarray, where: str) -> np.ndarray:
     return np.linalg.inv(m)
 
 
-def _unique(name: str, taken: set[str]) -> str:
-    out, k = name, 2
-    while out in taken:
-        out, k = f"{name}.{k}", k + 1
-    taken.add(out)
-    return out
-
-
 def _animation(doc: Document, index: int, graph: NodeGraph) -> Animation:
     anim = doc.item("animations", index, "animation")
     channels = []
@@ -165,7 +157,7 @@ def _materials(doc: Document, scene: ImportedScene) -> list[str]:
     names: list[str] = []
     taken: set[str] = set()
     for i, mat in enumerate(doc.gltf.materials or []):
-        name = _unique(mat.name or f"material{i}", taken)
+        name = unique_name(mat.name or f"material{i}", taken)
         names.append(name)
         pbr = mat.pbrMetallicRoughness
         factor = _numbers(pbr.baseColorFactor if pbr and pbr.baseColorFactor else [1, 1, 1, 1], 4, "")
@@ -305,7 +297,7 @@ def _cameras(doc: Document, graph: NodeGraph, worlds: dict, scene: ImportedScene
         position, forward, up = camera_frame(worlds[n])
         position = position - forward * lens.back
         distance = max(lens.back, 1.0)
-        name = _unique(cam.name or node.name or f"camera{node.camera}", taken)
+        name = unique_name(cam.name or node.name or f"camera{node.camera}", taken)
         roll = roll_for(position, forward, up)
         scene.cameras.append(
             model.Camera(name, position, position + forward * distance, roll, model.fov_to_lens(lens.fov))
@@ -357,7 +349,7 @@ def _lights(doc: Document, graph: NodeGraph, worlds: dict, scene: ImportedScene)
         where = f"extensions.{LIGHTS_EXT}.lights[{ref}]"
         colour = np.clip(_numbers(spec.get("color", [1, 1, 1]), 3, f"{where}.color"), 0.0, 1.0)
         position, forward, _ = camera_frame(worlds[n])
-        name = _unique(spec.get("name") or doc.gltf.nodes[n].name or f"light{ref}", taken)
+        name = unique_name(spec.get("name") or doc.gltf.nodes[n].name or f"light{ref}", taken)
         kind = spec.get("type")
         if kind == "directional":
             scene.lights.append(model.Light(name, position - forward * radius * 1000.0, colour))
