@@ -26,7 +26,8 @@ class Param:
     """One declared parameter: its type, default, allowed range or choices, and a doc line.
 
     ``float``, ``int`` and ``vec3`` (three floats) may be keyframed in a script; the other
-    kinds are constants. ``path`` values are resolved next to the script.
+    kinds are constants. ``path`` values are resolved next to the script; ``suffixes``
+    (lower case, with the dot) lists the file types a path accepts (None: any).
     """
 
     type: str | type = "float"
@@ -35,6 +36,7 @@ class Param:
     max: float | None = None
     choices: tuple[str, ...] | None = None
     doc: str = ""
+    suffixes: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         kind = {float: "float", int: "int", bool: "bool", str: "str"}.get(self.type, self.type)  # type: ignore[arg-type]

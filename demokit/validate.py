@@ -244,6 +244,9 @@ def _constant(ch: Checker, node: Node, what: str, spec: Param, folders: Sequence
     if kind == "choice":
         return ch.choice(node, what, spec.choices or ())
     path = ch.file(node, what, folders)
+    if path is not None and spec.suffixes and path.suffix.lower() not in spec.suffixes:
+        ch.error(node, f"{what}: {node.value!r} is not a file of a known type; expected {', '.join(spec.suffixes)}")
+        return None
     if path is not None:
         files.append(path)
     return path

@@ -49,7 +49,12 @@ class Scene3D(Effect):
 
     name = "scene3d"
     params = {
-        "scene": Param("path", None, doc="the scene file: .asc, .gltf, .glb or .obj (or a .3d mesh)"),
+        "scene": Param(
+            "path",
+            None,
+            doc="the scene file: .asc, .gltf, .glb or .obj (or a .3d mesh)",
+            suffixes=(".asc", ".3d", ".gltf", ".glb", ".obj"),
+        ),
         "animation": Param(
             "path", None, doc="a .vue animation or a key file (.keys / .yaml); none: the scene as exported"
         ),

@@ -19,7 +19,7 @@ from demokit.jit import kernel
 from demokit.procedural import font
 
 from ._common import colour, require_range, setting
-from ._truetype import line_levels, native_size, open_font
+from ._truetype import FONT_SUFFIXES, line_levels, native_size, open_font
 
 MODES = ("static", "typewriter", "scroll_up", "scroll_left")
 ALIGN = ("left", "centre", "right")
@@ -79,7 +79,9 @@ class Text(Effect):
         "wave": Param(float, 0.0, min=-200.0, max=200.0, doc="sine wave amplitude in pixels (320-wide units)"),
         "wavelength": Param(float, 80.0, min=1.0, max=10000.0, doc="sine wave length in pixels"),
         "wave_speed": Param(float, 1.0, min=-100.0, max=100.0, doc="sine waves per second"),
-        "font": Param("path", None, doc="a TTF, OTF or BDF font file (none: the built-in bitmap font)"),
+        "font": Param(
+            "path", None, doc="a TTF, OTF or BDF font file (none: the built-in bitmap font)", suffixes=FONT_SUFFIXES
+        ),
         "size": Param(float, 16.0, min=2.0, max=1000.0, doc="font file: pixel size on a 320-wide screen"),
         "levels": Param(int, 8, min=2, max=64, doc="font file: anti-aliasing levels (palette entries of the ramp)"),
         "paper": Param("colour", "#000000", doc="font file: colour the ramp fades from (what the text is over)"),
