@@ -54,10 +54,10 @@ def test_a_failed_write_leaves_nothing_behind(tmp_path, monkeypatch):
 
 
 def test_unknown_input_and_output_kinds_are_usage_errors(tmp_path, keys, capsys):
-    other = tmp_path / "scene.obj"
+    other = tmp_path / "scene.lwo"
     other.write_text("v 0 0 0")
     assert cli.main(["convert", str(other), "-o", str(tmp_path / "o.vue")]) == 2
-    assert "no importer for .obj" in capsys.readouterr().err
+    assert "no importer for .lwo" in capsys.readouterr().err
     assert cli.main(["convert", str(keys), "-o", str(tmp_path / "o.png")]) == 2
     assert cli.main(["convert", str(keys), "-o", str(tmp_path / "o.asc")]) == 2  # a key file has no meshes
     assert not list(tmp_path.glob("o.*"))

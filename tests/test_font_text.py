@@ -12,6 +12,7 @@ from demokit_effects import _common, _truetype
 from demokit_effects.text import Text
 
 from demokit.errors import InputError
+from demokit.framebuffer import Framebuffer
 
 DEJAVU = Path("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
 RANGE = (32, 63)
@@ -110,3 +111,24 @@ def test_a_file_that_is_not_a_font_is_one_clear_error(tmp_path):
     bad.write_text("not a font")
     with pytest.raises(InputError, match="bad.ttf.*cannot read font"):
         draw({"text": "x", "font": str(bad)})
+
+
+def test_the_readme_font_example_renders_its_line(dejavu, tmp_path):
+    import re
+
+    from demokit.runner import Runner
+    from demokit.script import load_demo
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    (block,) = [b for b in re.findall(r"```yaml\n(.*?)```", readme, re.S) if "font:" in b]
+    font = re.search(r"font: (\S+)", block).group(1)
+    if not Path(font).is_file():
+        pytest.skip(f"{font} not found: apt-get install fonts-dejavu-core")
+    script = tmp_path / "greeting.yaml"
+    script.write_text(block, encoding="utf-8")
+    demo = load_demo(script)
+    fb = Framebuffer(demo.width, demo.height)
+    Runner(demo).render(1.0, fb)
+    inked = np.nonzero((fb.pixels >= 1) & (fb.pixels <= 8))
+    assert len(np.unique(fb.pixels[inked])) == 8, "all eight ramp levels appear"
+    assert inked[1].min() > 0 and inked[1].max() < demo.width - 1, "the line fits the screen"

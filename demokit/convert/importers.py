@@ -123,6 +123,8 @@ class SceneFileImporter(Importer):
         from demokit.formats import load_scene
 
         scene = load_scene(paths[0])
+        if not scene.meshes:
+            raise InputError("holds no triangles to convert", paths[0])
         return Imported(vue=clip_to_vue(scene, options.fps or 30.0), scene=scene, notes=list(scene.notes))
 
 
