@@ -6,6 +6,8 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from test_gltf_files import QUAD, Builder, quad_builder
 
 from demokit.cli import main
@@ -98,3 +100,49 @@ def test_bad_file_is_one_line_exit_1_and_no_output(tmp_path, capsys, case, comma
     assert len(err.splitlines()) == 1 and "Traceback" not in err
     assert str(path.parent) in err
     assert not out.exists()
+
+
+def textured_glb(tmp_path):
+    from demokit.pngio import write_indexed
+
+    write_indexed(tmp_path / "t.png", np.zeros((4, 4), np.uint8), np.full((256, 3), 200, np.uint8))
+    b = quad_builder()
+    b.doc["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = b.accessor(QUAD[:, :2])
+    png = (tmp_path / "t.png").read_bytes()
+    b.blob += png
+    b.doc["bufferViews"].append({"buffer": 0, "byteOffset": len(b.blob) - len(png), "byteLength": len(png)})
+    b.doc |= {"images": [{"bufferView": len(b.doc["bufferViews"]) - 1, "mimeType": "image/png"}]}
+    b.doc |= {"textures": [{"source": 0}], "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}]}
+    b.doc["meshes"][0]["primitives"][0]["material"] = 0
+    return b.glb(tmp_path / "t.glb")
+
+
+def test_glb_with_an_embedded_image_loads_its_texture(tmp_path):
+    from demokit.formats.gltf import load_gltf
+
+    scene = load_gltf(textured_glb(tmp_path))
+    pixels, palette = scene.textures["material0"]
+    assert palette[pixels[0, 0]].tolist() == [200, 200, 200]
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_corrupted_or_truncated_glb_is_an_input_error_or_loads(tmp_path, data):
+    from demokit.errors import InputError
+    from demokit.formats.gltf import load_gltf
+
+    good = textured_glb(tmp_path).read_bytes()
+    raw = bytearray(good)
+    if data.draw(st.booleans()):
+        raw = raw[: data.draw(st.integers(0, len(raw) - 1))]
+    else:
+        for _ in range(data.draw(st.integers(1, 8))):
+            raw[data.draw(st.integers(0, len(raw) - 1))] = data.draw(st.integers(0, 255))
+    path = tmp_path / "bad.glb"
+    path.write_bytes(bytes(raw))
+    try:
+        scene = load_gltf(path)
+    except InputError as e:
+        assert "\n" not in str(e) and str(e).startswith(str(path))
+    else:
+        assert all(np.isfinite(m.vertices).all() for m in scene.meshes)

@@ -154,3 +154,32 @@ def test_corpus_files_load_with_materials_and_textures(shared_data):
     inner = box.textures["inner"][1][0]
     assert inner.tolist() == [204, 106, 203]  # baseColorFactor 0.8, 0.416, 0.795
     assert len(duck.cameras) == 1 and 20 < duck.cameras[0].fov < 60
+
+
+def test_perspective_camera_and_punctual_lights_in_engine_space(tmp_path):
+    import math
+
+    from demokit.engine.playback import Playback
+
+    b = quad_builder()
+    b.doc["cameras"] = [{"type": "perspective", "perspective": {"yfov": 0.5, "aspectRatio": 2.0, "znear": 0.5}}]
+    b.doc["nodes"].append({"camera": 0, "translation": [0.5, 0.5, 4.0]})
+    lights = [
+        {"type": "point", "color": [1, 0.5, 0]},
+        {"type": "spot", "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.4}},
+    ]
+    b.doc["extensions"] = {"KHR_lights_punctual": {"lights": lights}}
+    b.doc["nodes"].append({"translation": [0, 3, 0], "extensions": {"KHR_lights_punctual": {"light": 0}}})
+    b.doc["nodes"].append({"translation": [0, 0, 2], "extensions": {"KHR_lights_punctual": {"light": 1}}})
+    b.doc["scenes"] = [{"nodes": [0, 1, 2, 3]}]
+    scene = load_gltf(b.gltf(tmp_path / "c.gltf"))
+    (cam,) = scene.cameras
+    assert np.allclose(cam.position, [0.5, -4.0, 0.5])
+    assert np.allclose((cam.target - cam.position) / np.linalg.norm(cam.target - cam.position), [0, 1, 0])
+    assert cam.fov == pytest.approx(math.degrees(2 * math.atan(math.tan(0.25) * 2.0)))
+    point, spot = scene.lights
+    assert np.allclose(point.position, [0, 0, 3]) and point.colour.tolist() == [1, 0.5, 0]
+    assert np.allclose(spot.position, [0, -2, 0]) and np.allclose(spot.target - spot.position, [0, 1, 0])
+    assert (spot.hotspot, spot.falloff) == pytest.approx((math.degrees(0.4), math.degrees(0.8)))
+    view = Playback(scene).state(0.0).camera
+    assert view is not None and view.near == 0.5 and np.allclose(view.basis()[1], [0, 0, 1])

@@ -125,7 +125,9 @@ class SceneFileImporter(Importer):
         scene = load_scene(paths[0])
         if not scene.meshes:
             raise InputError("holds no triangles to convert", paths[0])
-        return Imported(vue=clip_to_vue(scene, options.fps or 30.0), scene=scene, notes=list(scene.notes))
+        return Imported(
+            vue=clip_to_vue(scene, options.fps or 30.0), scene=scene, notes=list(getattr(scene, "notes", []))
+        )
 
 
 def clip_to_vue(scene, fps: float) -> Vue:

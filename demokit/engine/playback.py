@@ -24,7 +24,7 @@ import numpy as np
 from demokit.engine.camera import Camera
 from demokit.engine.transform import Pose, interpolate
 from demokit.formats import model
-from demokit.formats.gltf_model import camera_frame
+from demokit.formats.gltf_model import SceneClip, camera_frame
 
 #: How far behind an orthographic viewport's centre the stand-in perspective camera sits,
 #: in viewport widths: far enough that perspective is negligible (the raster only projects).
@@ -91,7 +91,7 @@ class Playback:
         self._poses = [self._frame_poses(f) for f in frames]
         self._animated = {name for poses in self._poses for name, _ in poses}
         self._rest = self._rest_poses() if vue is not None and vue.version is not None else {}
-        self.clip = getattr(scene, "clip", None) if vue is None else None
+        self.clip: SceneClip | None = getattr(scene, "clip", None) if vue is None else None
 
     @property
     def frame_range(self) -> tuple[int, int]:
@@ -136,7 +136,7 @@ class Playback:
     def state(self, frame: float) -> SceneState:
         """Objects, lights and camera at ``frame`` (clamped to the animation's range)."""
         if self.clip is not None:
-            return self._clip_state(frame)
+            return self._clip_state(self.clip, frame)
         out = SceneState(frame)
         scene = self.scene
         for i, mesh in enumerate(scene.meshes):
@@ -164,15 +164,15 @@ class Playback:
             )
         return out
 
-    def _clip_state(self, frame: float) -> SceneState:
+    def _clip_state(self, clip: SceneClip, frame: float) -> SceneState:
         """An imported scene's nodes and camera at time ``frame / CLIP_FPS``."""
         t = max(frame, 0.0) / CLIP_FPS
         out = SceneState(frame, lights=[_copy_light(light) for light in self.scene.lights])
-        for i, m in enumerate(self.clip.mesh_matrices(t)):
+        for i, m in enumerate(clip.mesh_matrices(t)):
             out.objects.append(ObjectState(i, Pose(m[:3, :3].copy(), m[:3, 3].copy())))
-        if self.clip.camera_node is not None:
-            world = self.clip.worlds(t)[self.clip.camera_node]
-            lens = self.clip.lens
+        if clip.camera_node is not None and clip.lens is not None:
+            world = clip.worlds(t)[clip.camera_node]
+            lens = clip.lens
             position, forward, up = camera_frame(world)
             eye = position - forward * lens.back
             out.camera = Camera(eye, eye + forward, 0.0, lens.fov, near=lens.near, far=lens.far, up=up)

@@ -24,7 +24,12 @@ def parse_gltf(data: bytes, resolve: Resolver, animation: int | None = 0) -> Imp
         text, binary = split_glb(data)
     else:
         text, binary = data.decode("utf-8-sig", errors="replace"), None
-    return build_scene(Document(parse_json(text), binary, resolve), animation)
+    gltf = parse_json(text)
+    try:
+        return build_scene(Document(gltf, binary, resolve), animation)
+    except (TypeError, AttributeError, ValueError) as e:
+        # pygltflib does not check JSON types: a string where a number belongs ends here.
+        raise InputError(f"malformed glTF (a value of the wrong type): {e}") from None
 
 
 def load_gltf(path: str | Path, animation: int | None = 0) -> ImportedScene:

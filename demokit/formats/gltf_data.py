@@ -35,6 +35,8 @@ COMPONENTS: dict[int, type] = {
 WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 COMPONENT_NAMES = {5120: "BYTE", 5121: "UNSIGNED_BYTE", 5122: "SHORT", 5123: "UNSIGNED_SHORT"}
 COMPONENT_NAMES |= {5125: "UNSIGNED_INT", 5126: "FLOAT"}
+#: Normalised integers are divided by their type's largest value (signed ones clamp at -1).
+NORMALISED_MAX = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0, 5125: 4294967295.0}
 
 #: Reads a file named by a relative URI (beside the .gltf), or raises InputError.
 Resolver = Callable[[str], bytes]
@@ -170,8 +172,7 @@ class Document:
             values = self._sparse(acc, at, values, dtype, width)
         out = values.astype(np.float64)
         if acc.normalized and acc.componentType != 5126:
-            info = np.iinfo(dtype)
-            out = np.maximum(out / info.max, -1.0)
+            out = np.maximum(out / NORMALISED_MAX[acc.componentType], -1.0)
         return out
 
     def _strided(self, acc, index: int, at: str, count: int, dtype: np.dtype, width: int) -> np.ndarray:

@@ -200,18 +200,18 @@ def _mesh(doc: Document, index: int, world: np.ndarray, materials: list[str], no
         if mode not in (4, 5, 6):
             notes.append(f"{where}: mode {mode} (points or lines) skipped; only triangles are drawn")
             continue
-        attrs = prim.attributes
-        if attrs is None or attrs.POSITION is None:
+        position, texcoord = _attribute(prim, "POSITION"), _attribute(prim, "TEXCOORD_0")
+        if position is None:
             raise InputError(f"{where}.attributes: no POSITION")
-        pos = doc.accessor(attrs.POSITION, f"{where}.attributes.POSITION", ("VEC3",))
+        pos = doc.accessor(position, f"{where}.attributes.POSITION", ("VEC3",))
         bad = np.nonzero(~np.all(np.isfinite(pos), axis=1))[0]
         if len(bad):
             raise InputError(
-                f"accessors[{attrs.POSITION}] ({where}.attributes.POSITION): vertex {bad[0]} is {pos[bad[0]].tolist()}, "
+                f"accessors[{position}] ({where}.attributes.POSITION): vertex {bad[0]} is {pos[bad[0]].tolist()}, "
                 "expected finite numbers"
             )
-        if attrs.TEXCOORD_0 is not None:
-            uv = doc.accessor(attrs.TEXCOORD_0, f"{where}.attributes.TEXCOORD_0", ("VEC2",))
+        if texcoord is not None:
+            uv = doc.accessor(texcoord, f"{where}.attributes.TEXCOORD_0", ("VEC2",))
             if len(uv) != len(pos):
                 raise InputError(f"{where}.attributes.TEXCOORD_0: {len(uv)} values for {len(pos)} positions")
             uv = np.nan_to_num(uv)
@@ -247,6 +247,12 @@ def _mesh(doc: Document, index: int, world: np.ndarray, materials: list[str], no
         face_material=np.array([remap.get(m, -1) for m in fm.tolist()], np.int32),
         smoothing=np.ones(len(fm), np.uint32),
     )
+
+
+def _attribute(prim: Any, name: str) -> Any:
+    """An accessor index from ``attributes`` (pygltflib leaves odd ones as a plain dict)."""
+    attrs = prim.attributes
+    return attrs.get(name) if isinstance(attrs, dict) else getattr(attrs, name, None)
 
 
 def _triangles(doc: Document, prim: Any, mode: int, count: int, where: str) -> np.ndarray:
@@ -357,8 +363,9 @@ def _lights(doc: Document, graph: NodeGraph, worlds: dict, scene: ImportedScene)
             scene.lights.append(model.Light(name, position, colour))
         elif kind == "spot":
             cone = spec.get("spot") or {}
-            outer = float(cone.get("outerConeAngle", math.pi / 4))
-            inner = float(cone.get("innerConeAngle", 0.0))
+            inner, outer = _numbers(
+                [cone.get("innerConeAngle", 0.0), cone.get("outerConeAngle", math.pi / 4)], 2, f"{where}.spot"
+            )
             scene.lights.append(
                 model.Light(
                     name, position, colour, position + forward, math.degrees(2 * inner), math.degrees(2 * outer)

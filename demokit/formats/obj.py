@@ -10,6 +10,7 @@ is turned into the engine's Z-up world the same way (no mirroring).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -146,7 +147,8 @@ def _smoothing(values: list[str], raw: str, number: int) -> int:
 
 def build_meshes(data: ObjData) -> list[Mesh]:
     """One engine mesh per group with faces; vertices per (position, texcoord) pair."""
-    meshes, taken = [], set()
+    meshes: list[Mesh] = []
+    taken: set[str] = set()
     for g in data.groups:
         if not g.corners:
             continue
@@ -194,7 +196,7 @@ def load_obj(path: str | Path) -> ImportedScene:
             materials |= parse_mtl(read_bytes(mtl_path).decode("utf-8", errors="replace"))
         except InputError as e:
             raise e.at(mtl_path) from None
-        scene.textures |= material_textures(materials, lambda m, base=mtl_path: _texture(base, m))
+        scene.textures |= material_textures(materials, functools.partial(_texture, mtl_path))
     used = {n for m in scene.meshes for n in m.materials}
     missing = sorted(used - set(materials))
     if missing:
