@@ -83,25 +83,18 @@ def parse_obj(text: str) -> ObjData:
 
 
 def _floats(values: list[str], least: int, raw: str, number: int) -> list[float]:
-    try:
-        out = [float(v) for v in values]
-    except ValueError:
-        bad = next(v for v in values if not _is_float(v))
-        raise InputError(f"{bad!r}: expected a number", line=number, column=raw.find(bad) + 1) from None
+    out = []
+    for v in values:
+        try:
+            x = float(v)
+        except ValueError:
+            raise InputError(f"{v!r}: expected a number", line=number, column=raw.find(v) + 1) from None
+        if not np.isfinite(x):
+            raise InputError(f"{v!r}: expected a finite number", line=number, column=raw.find(v) + 1)
+        out.append(x)
     if len(out) < least:
         raise InputError(f"{raw.strip()!r}: expected {least} numbers", line=number, column=1)
-    if not all(np.isfinite(out)):
-        bad = next(v for v in values if not np.isfinite(float(v)))
-        raise InputError(f"{bad!r}: expected a finite number", line=number, column=raw.find(bad) + 1)
     return out
-
-
-def _is_float(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def _face(tokens: list[str], raw: str, number: int, nv: int, nt: int) -> list[tuple[int, int]]:
