@@ -72,9 +72,9 @@ def test_missing_and_unknown_files(tmp_path: Path) -> None:
         with pytest.raises(InputError) as info:
             loader(tmp_path / name)
         assert str(info.value) == f"{tmp_path / name}: no such file"
-    odd = tmp_path / "scene.obj"
+    odd = tmp_path / "scene.lwo"
     odd.write_text("v 0 0 0\n")
-    with pytest.raises(InputError, match="unknown file type '.obj'"):
+    with pytest.raises(InputError, match="unknown file type '.lwo'"):
         load(odd)
     with pytest.raises(InputError, match="not a scene file"):
         load_scene(odd)

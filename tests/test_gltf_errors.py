@@ -146,3 +146,13 @@ def test_corrupted_or_truncated_glb_is_an_input_error_or_loads(tmp_path, data):
         assert "\n" not in str(e) and str(e).startswith(str(path))
     else:
         assert all(np.isfinite(m.vertices).all() for m in scene.meshes)
+
+
+@pytest.mark.parametrize("name", ["gone.gltf", "gone.glb", "gone.obj"])
+def test_a_missing_scene_file_is_named(tmp_path, name):
+    from demokit.errors import InputError
+    from demokit.formats import load_scene
+
+    with pytest.raises(InputError) as info:
+        load_scene(tmp_path / name)
+    assert str(info.value) == f"{tmp_path / name}: no such file"
