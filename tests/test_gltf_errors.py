@@ -74,7 +74,16 @@ def bad_json(tmp_path):
     return path
 
 
+def huge_implicit_accessor(tmp_path):
+    path = quad_builder().gltf(tmp_path / "m.gltf")
+    doc = json.loads(path.read_text())
+    doc["accessors"][0] = {"componentType": 5126, "count": 1 << 40, "type": "VEC3"}
+    path.write_text(json.dumps(doc))
+    return path
+
+
 CASES = {
+    "huge accessor without data": (huge_implicit_accessor, "values without a bufferView"),
     "truncated .glb": (truncated_glb, "truncated .glb"),
     "buffer shorter than its accessor": (short_buffer, "accessors[0] (meshes[0].primitives[0].attributes.POSITION)"),
     "index past the vertex count": (index_past_count, "index 7 at position 5 is past the vertex count 4"),

@@ -34,10 +34,11 @@ WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
 
 @pytest.fixture(scope="module")
 def gl():
-    moderngl = pytest.importorskip("moderngl", reason="moderngl not installed (pip install -e '.[test]')")
+    import moderngl  # a test dependency: missing, it is an error, not a skip
+
     try:
         ctx = moderngl.create_standalone_context(backend="egl")
-    except Exception as e:  # noqa: BLE001 - any EGL start-up failure means: no reference renderer here
+    except Exception as e:  # any EGL start-up failure: there is no reference renderer here
         pytest.skip(f"EGL cannot start here ({type(e).__name__}: {e}); needs libegl1 libgl1-mesa-dri libegl-mesa0")
     yield ctx
     ctx.release()

@@ -38,6 +38,9 @@ COMPONENT_NAMES |= {5125: "UNSIGNED_INT", 5126: "FLOAT"}
 #: Normalised integers are divided by their type's largest value (signed ones clamp at -1).
 NORMALISED_MAX = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0, 5125: 4294967295.0}
 
+#: An accessor without a bufferView is all zeros; this caps what a tiny file can allocate.
+MAX_IMPLICIT_COUNT = 1 << 22
+
 #: Reads a file named by a relative URI (beside the .gltf), or raises InputError.
 Resolver = Callable[[str], bytes]
 
@@ -165,6 +168,8 @@ class Document:
         dtype = np.dtype(COMPONENTS[acc.componentType]).newbyteorder("<")
         width = WIDTHS[acc.type]
         if acc.bufferView is None:
+            if count > MAX_IMPLICIT_COUNT:
+                raise InputError(f"{at}: {count} values without a bufferView (at most {MAX_IMPLICIT_COUNT})")
             values = np.zeros((count, width), dtype=dtype)
         else:
             values = self._strided(acc, index, at, count, dtype, width)
