@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import base64
 import json
+import math
 import struct
 from pathlib import Path
 
@@ -13,6 +14,7 @@ import pytest
 
 from demokit.formats import load_scene
 from demokit.formats.gltf import load_gltf
+from demokit.pngio import write_indexed
 
 DTYPES = {5120: np.int8, 5121: np.uint8, 5122: np.int16, 5123: np.uint16, 5125: np.uint32, 5126: np.float32}
 TYPES = {1: "SCALAR", 2: "VEC2", 3: "VEC3", 4: "VEC4"}
@@ -111,6 +113,24 @@ def test_texcoords_float_or_normalised_integers(tmp_path, component, scale):
     mesh = load_gltf(b.gltf(tmp_path / "t.gltf")).meshes[0]
     # The engine's V runs up from the image's bottom row, glTF's down from the top.
     assert np.allclose(mesh.uv, np.column_stack([uv[:, 0], 1 - uv[:, 1]]), atol=1.0 / scale)
+
+
+def test_khr_texture_transform_moves_the_texcoords(tmp_path):
+    b = Builder()
+    b.mesh(QUAD, [0, 1, 2], TEXCOORD_0=b.accessor(np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.float32)))
+    transform = {"offset": [0.5, 0.0], "rotation": math.pi / 2, "scale": [2.0, 1.0]}
+    info = {"index": 0, "extensions": {"KHR_texture_transform": transform}}
+    b.doc["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": info}}]
+    b.doc |= {
+        "images": [{"uri": "t.png"}],
+        "textures": [{"source": 0}],
+        "extensionsRequired": ["KHR_texture_transform"],
+    }
+    b.doc["meshes"][0]["primitives"][0]["material"] = 0
+    write_indexed(tmp_path / "t.png", np.zeros((2, 2), np.uint8), np.zeros((256, 3), np.uint8))
+    uv = load_gltf(b.gltf(tmp_path / "t.gltf")).meshes[0].uv
+    # (1, 0) scaled to (2, 0), turned by the extension's matrix to (0, 2), moved to (0.5, 2); V flipped: −1.
+    assert np.allclose(uv[1], [0.5, -1.0])
 
 
 def test_non_indexed_strip_and_fan_primitives(tmp_path):

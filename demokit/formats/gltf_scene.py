@@ -214,7 +214,7 @@ def _mesh(doc: Document, index: int, world: np.ndarray, materials: list[str], no
             uv = doc.accessor(texcoord, f"{where}.attributes.TEXCOORD_0", ("VEC2",))
             if len(uv) != len(pos):
                 raise InputError(f"{where}.attributes.TEXCOORD_0: {len(uv)} values for {len(pos)} positions")
-            uv = np.nan_to_num(uv)
+            uv = _texture_transform(doc, prim.material, np.nan_to_num(uv))
         else:
             uv = np.zeros((len(pos), 2))
         tris = _triangles(doc, prim, mode, len(pos), where)
@@ -247,6 +247,26 @@ def _mesh(doc: Document, index: int, world: np.ndarray, materials: list[str], no
         face_material=np.array([remap.get(m, -1) for m in fm.tolist()], np.int32),
         smoothing=np.ones(len(fm), np.uint32),
     )
+
+
+def _texture_transform(doc: Document, material: Any, uv: np.ndarray) -> np.ndarray:
+    """TEXCOORD_0 through the base colour texture's KHR_texture_transform, if it has one:
+    ``uv' = T(offset) · R(rotation) · S(scale) · uv`` as the extension defines it."""
+    if not isinstance(material, int) or not 0 <= material < len(doc.gltf.materials or []):
+        return uv
+    pbr = doc.gltf.materials[material].pbrMetallicRoughness
+    info = pbr.baseColorTexture if pbr else None
+    spec = ((info.extensions or {}) if info else {}).get("KHR_texture_transform")
+    if not isinstance(spec, dict):
+        return uv
+    where = f"materials[{material}].pbrMetallicRoughness.baseColorTexture.extensions.KHR_texture_transform"
+    offset = _numbers(spec.get("offset", [0, 0]), 2, f"{where}.offset")
+    (angle,) = _numbers([spec.get("rotation", 0.0)], 1, f"{where}.rotation")
+    scale = _numbers(spec.get("scale", [1, 1]), 2, f"{where}.scale")
+    c, s = math.cos(angle), math.sin(angle)
+    scaled = uv * scale
+    # The extension's GLSL builds R column by column: u' = c·u − s·v, v' = s·u + c·v.
+    return np.column_stack([c * scaled[:, 0] - s * scaled[:, 1], s * scaled[:, 0] + c * scaled[:, 1]]) + offset
 
 
 def _attribute(prim: Any, name: str) -> Any:
