@@ -96,6 +96,14 @@ def test_y_up_becomes_z_up_without_mirroring(tmp_path):
     assert np.cross(b - a, c - a) @ np.array([0, -1, 0]) > 0
 
 
+def test_a_mirroring_node_keeps_faces_wound_outwards(tmp_path):
+    b = quad_builder()
+    b.doc["nodes"][0]["scale"] = [-1, 1, 1]
+    mesh = load_gltf(b.gltf(tmp_path / "m.gltf")).meshes[0]
+    a, p, c = mesh.vertices[mesh.faces[0]]
+    assert np.cross(p - a, c - a) @ np.array([0, -1, 0]) > 0, "still counter-clockwise seen from the front"
+
+
 def test_glb_and_external_buffer_give_the_same_mesh_as_embedded(tmp_path):
     b = quad_builder()
     embedded = load_gltf(b.gltf(tmp_path / "e.gltf")).meshes[0]

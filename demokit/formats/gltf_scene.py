@@ -233,6 +233,9 @@ def _mesh(doc: Document, index: int, world: np.ndarray, materials: list[str], no
         return model.Mesh(gm.name or f"mesh{index}", np.zeros((0, 3)), np.zeros((0, 3), np.int32))
     local = np.concatenate(verts)
     world_v = local @ world[:3, :3].T + world[:3, 3]
+    tri_all = np.concatenate(faces)
+    if np.linalg.det(world[:3, :3]) < 0:
+        tri_all = tri_all[:, ::-1]  # a mirroring node reverses the winding (glTF spec, "Transformations")
     uv_all = np.concatenate(uvs)
     uv_all[:, 1] = 1.0 - uv_all[:, 1]  # glTF's V = 0 is the image's top; the engine's is the bottom
     fm = np.concatenate(face_mat)
@@ -241,7 +244,7 @@ def _mesh(doc: Document, index: int, world: np.ndarray, materials: list[str], no
     return model.Mesh(
         gm.name or f"mesh{index}",
         world_v,
-        np.concatenate(faces).astype(np.int32),
+        np.ascontiguousarray(tri_all, dtype=np.int32),
         uv=uv_all,
         materials=[materials[m] for m in used],
         face_material=np.array([remap.get(m, -1) for m in fm.tolist()], np.int32),
