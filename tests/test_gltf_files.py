@@ -211,3 +211,17 @@ def test_perspective_camera_and_punctual_lights_in_engine_space(tmp_path):
     assert (spot.hotspot, spot.falloff) == pytest.approx((math.degrees(0.4), math.degrees(0.8)))
     view = Playback(scene).state(0.0).camera
     assert view is not None and view.near == 0.5 and np.allclose(view.basis()[1], [0, 0, 1])
+
+
+@pytest.mark.parametrize("tilt", [0.0, 30.0, -75.0])
+@pytest.mark.parametrize("forward", [(0.3, 1.0, -0.2), (0.0, 0.0, -1.0), (-1.0, 0.2, 0.9)])
+def test_roll_reproduces_the_camera_up_vector(forward, tilt):
+    from demokit.engine.camera import Camera
+    from demokit.formats.gltf_model import roll_for
+
+    f = np.array(forward) / np.linalg.norm(forward)
+    _, level_up, _ = Camera(np.zeros(3), f, 0.0).basis()
+    right = np.cross(f, level_up)
+    a = math.radians(tilt)
+    up = math.cos(a) * level_up - math.sin(a) * right
+    assert np.allclose(Camera(np.zeros(3), f, roll_for(f, up)).basis()[1], up, atol=1e-9)

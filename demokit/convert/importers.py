@@ -135,7 +135,7 @@ def clip_to_vue(scene, fps: float) -> Vue:
     stored at their t = 0 pose, so each transform is the pose relative to it."""
     from demokit.engine.playback import CLIP_FPS, Playback
     from demokit.engine.renderer import auto_camera
-    from demokit.formats.gltf_scene import roll_for
+    from demokit.formats.gltf_model import roll_for
     from demokit.formats.model import Transform, Viewport, VueFrame, fov_to_lens
 
     playback = Playback(scene)
@@ -151,7 +151,7 @@ def clip_to_vue(scene, fps: float) -> Vue:
             )
         cam = state.camera or fallback
         forward = cam.target - cam.position
-        roll = roll_for(cam.position, forward / np.linalg.norm(forward), cam.basis()[1]) if state.camera else cam.roll
+        roll = roll_for(forward / np.linalg.norm(forward), cam.basis()[1]) if state.camera else cam.roll
         frame.viewport = Viewport("camera", cam.position, cam.target, roll, fov_to_lens(cam.fov))
         vue.frames.append(frame)
     return vue

@@ -8,6 +8,7 @@ proper rotation (+90° about X) between them, so nothing is mirrored: glTF +Y be
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -36,6 +37,18 @@ def camera_frame(world: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     forward = -world[:3, 2] / np.linalg.norm(world[:3, 2])
     up = world[:3, 1] / np.linalg.norm(world[:3, 1])
     return position, forward, up
+
+
+def roll_for(forward: np.ndarray, up: np.ndarray) -> float:
+    """The roll in degrees that gives a camera looking along unit ``forward`` the up vector
+    ``up``, for cameras kept as position, target and roll about the world's +Z (3D Studio's
+    way). Right is forward × Z, or +X when looking straight up or down, as the engine's
+    camera takes it."""
+    right = np.cross(forward, (0.0, 0.0, 1.0))
+    n = float(np.linalg.norm(right))
+    right = right / n if n > 1e-9 else np.array([1.0, 0.0, 0.0])
+    level_up = np.cross(right, forward)
+    return math.degrees(math.atan2(float(up @ right), float(up @ level_up)))
 
 
 @dataclass

@@ -18,7 +18,7 @@ from demokit.errors import InputError
 from demokit.formats import model
 from demokit.formats.gltf_anim import INTERPOLATIONS, PATHS, Animation, Channel, NodeGraph
 from demokit.formats.gltf_data import Document, read_uri
-from demokit.formats.gltf_model import Y_UP_TO_Z_UP, ImportedScene, Lens, SceneClip, camera_frame, unique_name
+from demokit.formats.gltf_model import Y_UP_TO_Z_UP, ImportedScene, Lens, SceneClip, camera_frame, roll_for, unique_name
 from demokit.formats.image import texture_from_bytes
 
 #: Aspect ratio assumed for a perspective camera that gives none (the default 640×480).
@@ -306,14 +306,6 @@ def _triangles(doc: Document, prim: Any, mode: int, count: int, where: str) -> n
     return np.stack([idx[k], np.where(even, idx[k + 1], idx[k + 2]), np.where(even, idx[k + 2], idx[k + 1])], axis=1)
 
 
-def roll_for(position: np.ndarray, forward: np.ndarray, up: np.ndarray) -> float:
-    """The roll in degrees that turns a Z-up camera along ``forward`` to have ``up`` as its up."""
-    from demokit.engine.camera import Camera
-
-    right0, up0, _ = Camera(position, position + forward, 0.0).basis()
-    return math.degrees(math.atan2(float(up @ right0), float(up @ up0)))
-
-
 def _cameras(doc: Document, graph: NodeGraph, worlds: dict, scene: ImportedScene, clip: SceneClip) -> None:
     taken: set[str] = set()
     radius = _radius(scene)
@@ -327,7 +319,7 @@ def _cameras(doc: Document, graph: NodeGraph, worlds: dict, scene: ImportedScene
         position = position - forward * lens.back
         distance = max(lens.back, 1.0)
         name = unique_name(cam.name or node.name or f"camera{node.camera}", taken)
-        roll = roll_for(position, forward, up)
+        roll = roll_for(forward, up)
         scene.cameras.append(
             model.Camera(name, position, position + forward * distance, roll, model.fov_to_lens(lens.fov))
         )
