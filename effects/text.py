@@ -75,7 +75,9 @@ class Text(Effect):
         ),
         "cps": Param(float, 12.0, min=0.1, max=1000.0, doc="typewriter: characters per second"),
         "speed": Param(float, 30.0, min=-2000.0, max=2000.0, doc="scroll modes: pixels per second (320-wide units)"),
-        "line_gap": Param(int, 3, min=0, max=64, doc="font pixels between lines"),
+        "line_gap": Param(
+            int, 3, min=0, max=64, doc="gap between lines: bitmap-font pixels (with a font file: 320-wide pixels)"
+        ),
         "wave": Param(float, 0.0, min=-200.0, max=200.0, doc="sine wave amplitude in pixels (320-wide units)"),
         "wavelength": Param(float, 80.0, min=1.0, max=10000.0, doc="sine wave length in pixels"),
         "wave_speed": Param(float, 1.0, min=-100.0, max=100.0, doc="sine waves per second"),

@@ -162,6 +162,12 @@ def _materials(doc: Document, scene: ImportedScene) -> list[str]:
         pbr = mat.pbrMetallicRoughness
         factor = _numbers(pbr.baseColorFactor if pbr and pbr.baseColorFactor else [1, 1, 1, 1], 4, "")
         tex_info = pbr.baseColorTexture if pbr else None
+        if tex_info is not None and tex_info.texCoord not in (None, 0):
+            scene.notes.append(
+                f"materials[{i}]: base colour texture uses TEXCOORD_{tex_info.texCoord}; TEXCOORD_0 used"
+            )
+        if mat.alphaMode not in (None, "OPAQUE"):
+            scene.notes.append(f"materials[{i}]: alphaMode {mat.alphaMode} drawn opaque")
         if tex_info is not None and tex_info.index is not None:
             pixels, palette = _texture(doc, tex_info.index, f"materials[{i}].pbrMetallicRoughness.baseColorTexture")
         else:
