@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from demokit.spline import quat_to_matrix, slerp
+from demokit import quaternion
 
 PATHS = {"translation": 3, "rotation": 4, "scale": 3}
 INTERPOLATIONS = ("STEP", "LINEAR", "CUBICSPLINE")
@@ -50,7 +50,7 @@ class Channel:
             value = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1
             return self._unit(value)
         if self.path == "rotation":
-            return slerp(self._unit(keys[i]), self._unit(keys[j]), s)
+            return quaternion.slerp(self._unit(keys[i]), self._unit(keys[j]), s)
         return keys[i] + s * (keys[j] - keys[i])
 
     def _unit(self, value: np.ndarray) -> np.ndarray:
@@ -79,7 +79,7 @@ class NodeGraph:
         r = overrides.get((node, "rotation"), self.rotation[node])
         s = overrides.get((node, "scale"), self.scale[node])
         m = np.eye(4)
-        m[:3, :3] = quat_to_matrix(r) * s[None, :]
+        m[:3, :3] = quaternion.to_matrix(r) * s[None, :]
         m[:3, 3] = t
         return m
 

@@ -48,7 +48,7 @@ def roll_for(forward: np.ndarray, up: np.ndarray) -> float:
     n = float(np.linalg.norm(right))
     right = right / n if n > 1e-9 else np.array([1.0, 0.0, 0.0])
     level_up = np.cross(right, forward)
-    return math.degrees(math.atan2(float(up @ right), float(up @ level_up)))
+    return math.degrees(math.atan2(-float(up @ right), float(up @ level_up)))  # positive roll tilts the top left
 
 
 @dataclass
