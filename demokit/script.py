@@ -10,14 +10,17 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import yaml
-from yaml.nodes import Node, ScalarNode, SequenceNode
+from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from demokit import assets, plugins
 from demokit import palette as pal
+from demokit.audio.analysis import Analysis
+from demokit.audio.schema import AudioReader
 from demokit.errors import InputError, InputErrors
 from demokit.tempo import TempoMap, TimeSpec
 from demokit.timeline import Clip, PaletteEvent
@@ -30,7 +33,17 @@ CHANGE = ("at", "bpm")
 CLIP = ("effect", "name", "start", "end", "length", "layer", "palette", "params")
 PALETTE_ENTRY = ("range", "colour", "gradient")
 EVENT_KINDS = ("fade", "flash", "cycle")
-EVENT_EXTRAS = {"range": ("fade", "flash"), "from": ("fade",), "to": ("fade",), "speed": ("cycle",)}
+EVENT_EXTRAS = {
+    "range": ("fade", "flash"),
+    "from": ("fade",),
+    "to": ("fade",),
+    "speed": ("cycle",),
+    "on": ("flash",),
+    "decay": ("flash",),
+}
+AUDIO_MARKER = ("on", "start", "end", "length")
+#: Seconds a flash on an onset or beat takes to fade, unless ``decay`` says otherwise.
+FLASH_DECAY = 0.25
 EVENT = EVENT_KINDS + ("start", "end", "length") + tuple(EVENT_EXTRAS)
 
 
@@ -56,6 +69,8 @@ class Demo:
     assets: list[Path] = field(default_factory=list)
     registry: plugins.Registry = field(default_factory=plugins.Registry)
     warnings: list[str] = field(default_factory=list)
+    #: The music's analysis when the script uses audio (``{audio: ...}``, ``on:``), else None.
+    audio: Analysis | None = None
 
 
 def compose(path: Path) -> Node | None:
@@ -83,6 +98,8 @@ class _Reader:
         self.ch = Checker(path)
         self.base = path.resolve().parent
         self.demo = Demo(path=path, registry=registry, watch_files=[path], assets=list(assets))
+        self.music_node: Node | None = None
+        self.audio = AudioReader(self.ch, lambda: (self.demo.music, self.music_node))
 
     @property
     def folders(self) -> list[Path]:
@@ -103,6 +120,7 @@ class _Reader:
         if "tempo" in top:
             self.tempo(top["tempo"])
         if "music" in top:
+            self.music_node = top["music"]
             d.music = self.ch.file(top["music"], "music", self.folders)
             if d.music:
                 d.watch_files.append(d.music)
@@ -121,6 +139,7 @@ class _Reader:
             d.duration = d.duration if duration is None else duration
         d.watch_files = list(dict.fromkeys(d.watch_files + plugins.folder_files(self.base)))
         d.warnings = [str(f) for f in d.registry.failures]
+        d.audio = self.audio.result
         return d
 
     def asset_folders(self, node: Node) -> None:
@@ -362,9 +381,9 @@ class _Reader:
             if spec is None:
                 ch.error(key, f"{what}: unknown parameter {name!r}" + did_you_mean(name, list(specs), "parameters"))
                 continue
-            out[name] = param_value(
-                ch, value, f"{what} param {name!r}", spec, self.folders, self.demo.watch_files, local
-            )
+            label = f"{what} param {name!r}"
+            audio = partial(self.audio.source, what=label, spec=spec, tempo=tempo, start_beat=start_beat, local=local)
+            out[name] = param_value(ch, value, label, spec, self.folders, self.demo.watch_files, local, audio)
         return out if len(ch.errors) == before else None
 
     def event(self, node: Node, what: str) -> None:
@@ -391,7 +410,12 @@ class _Reader:
         for k in EVENT_EXTRAS:
             if k in f and kind not in EVENT_EXTRAS[k]:
                 ch.error(f[k], f"{what}: key {k!r} does not apply to a {kind} event")
+        if "decay" in f and "on" not in f:
+            ch.error(f["decay"], f"{what}: 'decay' applies to flashes 'on: onsets' or 'on: beats'")
         if span is None or rng is None or None in ev.values():
+            return
+        if kind == "flash" and "on" in f:
+            self.audio_flashes(f, what, span, rng, ev["colour"])
             return
         self.demo.palette_events.append(
             PaletteEvent(
@@ -399,9 +423,44 @@ class _Reader:
             )
         )
 
+    def audio_flashes(
+        self, f: dict[str, Node], what: str, span: tuple[float, float], rng: tuple[int, int], colour
+    ) -> None:
+        """``flash: COLOUR, on: onsets|beats``: one flash at each onset or beat in the span,
+        decaying over ``decay`` (default 0.25 s)."""
+        times = self.audio.times(f["on"], what)
+        decay = self.ch.time(f["decay"], f"{what} decay") if "decay" in f else TimeSpec("s", FLASH_DECAY)
+        if decay is not None and decay.amount <= 0:
+            self.ch.error(f["decay"], f"{what} decay: expected a time above 0, got {decay}")
+            return
+        if times is None or decay is None:
+            return
+        tempo = self.demo.tempo
+        for t in times[(times >= span[0]) & (times < span[1])].tolist():
+            end = tempo.after(t, decay)
+            self.demo.palette_events.append(
+                PaletteEvent("flash", t, end, rng[0], rng[1], colour, start_beat=tempo.beats(t))
+            )
+
+    def audio_markers(self, name: str, node: Node) -> list[tuple[str, float]]:
+        """``NAME: {on: onsets|beats, start, end}``: markers ``NAME 1``, ``NAME 2``... there."""
+        what = f"marker {name!r}"
+        f = self.ch.fields(node, what, AUDIO_MARKER, required=("on",))
+        if f is None or "on" not in f:
+            return []
+        span = self.span(f, node, what)
+        times = self.audio.times(f["on"], what)
+        if span is None or times is None:
+            return []
+        inside = times[(times >= span[0]) & (times < span[1])].tolist()
+        return [(f"{name} {i + 1}", t) for i, t in enumerate(inside)]
+
     def markers(self, node: Node) -> None:
         out = []
         for name, _, value in self.ch.mapping(node, "markers") or []:
+            if isinstance(value, MappingNode):
+                out.extend(self.audio_markers(name, value))
+                continue
             at = self.absolute(self.ch.time(value, f"marker {name!r}"), value, f"marker {name!r}")
             if at is not None:
                 out.append((name, at))

@@ -311,6 +311,10 @@ def _time_node(node: Node) -> Node:
     return next(v for k, v in node.value if k.value == "at")
 
 
+def _has_key(node: Node, name: str) -> bool:
+    return isinstance(node, MappingNode) and any(isinstance(k, ScalarNode) and k.value == name for k, _ in node.value)
+
+
 def param_value(
     ch: Checker,
     node: Node,
@@ -319,11 +323,15 @@ def param_value(
     folders: Sequence[Path],
     files: list[Path],
     local: Callable[[TimeSpec], float],
+    audio: Callable[[Node], Any] | None = None,
 ) -> Any:
     """A parameter's value: a constant checked against ``spec``, or a track of keys (a
     mapping with ``keys``) for animatable kinds. ``local`` turns a key time into the
-    track's axis (beats since the clip started). Path values are appended to ``files``."""
-    if isinstance(node, MappingNode) and any(k.value == "keys" for k, _ in node.value):
+    track's axis (beats since the clip started). Path values are appended to ``files``.
+    A mapping with ``audio`` is handed to ``audio`` (see :mod:`demokit.audio.schema`)."""
+    if audio is not None and _has_key(node, "audio"):
+        return audio(node)
+    if _has_key(node, "keys"):
         if not spec.animatable:
             ch.error(node, f"{what}: a {spec.type} parameter cannot be keyframed; only float, int and vec3 can")
             return None
