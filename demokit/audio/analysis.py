@@ -129,14 +129,13 @@ def band_power(samples: np.ndarray) -> np.ndarray:
 
 
 def onset_strength(power: np.ndarray) -> np.ndarray:
-    """Spectral flux of log band power, 0..1 (0 in the first frame)."""
+    """Spectral flux of log band power, 0..1 (the music starts after silence)."""
     p = power.astype(np.float64)
     reference = FLOOR**2 * float(p.max(initial=0.0))
     if reference <= 0:
         return np.zeros(len(p))
     logp = np.log1p(p / reference)
-    flux = np.zeros(len(p))
-    flux[1:] = np.maximum(np.diff(logp, axis=0), 0.0).sum(axis=1)
+    flux = np.maximum(np.diff(logp, axis=0, prepend=0.0), 0.0).sum(axis=1)  # silence before the music
     top = flux.max()
     return flux / top if top > 0 else flux
 
