@@ -11,7 +11,7 @@ Onsets: the spectral flux of log band powers (how much louder each band got sinc
 previous frame), peak-picked against a moving average. Tempo: the autocorrelation of
 that flux picks the beat period (60..200 BPM, mildly preferring 120), refined by
 folding the flux at candidate periods (the sharpest fold wins); the fold's peak is the
-beat phase.
+beat phase; a least-squares line through the onsets near that grid refines both.
 """
 
 from __future__ import annotations
@@ -228,6 +228,24 @@ def tempo(strength: np.ndarray, bass_strength: np.ndarray) -> tuple[float, float
     return 60.0 * FRAME_RATE / period, phase * period / FRAME_RATE
 
 
+def fit_grid(onsets: np.ndarray, bpm: float, offset: float) -> tuple[float, float]:
+    """The beat grid refined by least squares on the onsets within 1/8 beat of it (frame
+    times are coarse; dozens of onsets pin the period down far finer than one frame)."""
+    if bpm <= 0:
+        return bpm, offset
+    period = 60.0 / bpm
+    k = np.rint((onsets - offset) / period)
+    near = np.abs(onsets - offset - k * period) < period / 8
+    k, t = k[near], onsets[near]
+    if len(k) < 4 or k.max() - k.min() < 2:
+        return bpm, offset
+    km, tm = k.mean(), t.mean()
+    slope = float(((k - km) * (t - tm)).sum() / ((k - km) ** 2).sum())
+    first = float(tm - slope * km)
+    first = (first / slope + 0.125) % 1.0 * slope - 0.125 * slope  # a beat just before 0 is at 0
+    return 60.0 / slope, first
+
+
 def analyse(samples: np.ndarray) -> Analysis:
     """Analyse mono float64 samples at RATE Hz."""
     power = band_power(samples)
@@ -235,12 +253,13 @@ def analyse(samples: np.ndarray) -> Analysis:
     bins = band_bins()
     edges = bins * (RATE / FRAME)
     bass = np.sqrt(edges[:-1] * edges[1:]) < BEAT_BASS_HZ
-    bpm, offset = tempo(strength, onset_strength(power[:, bass]))
+    onsets = (pick_onsets(strength) + ONSET_LAG_FRAMES) / FRAME_RATE
+    bpm, offset = fit_grid(onsets, *tempo(strength, onset_strength(power[:, bass])))
     return Analysis(
         band_power=power,
         band_edges=edges,
         onset_strength=strength,
-        onsets=(pick_onsets(strength) + ONSET_LAG_FRAMES) / FRAME_RATE,
+        onsets=onsets,
         bpm=bpm,
         offset=offset,
         duration=len(samples) / RATE,
