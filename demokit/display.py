@@ -15,6 +15,7 @@ import math
 import os
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -254,8 +255,10 @@ class Display:
         palette: np.ndarray,
         overlay_lines: list[str] | None = None,
         error_lines: list[str] | None = None,
+        decorate: Callable[[pygame.Surface], None] | None = None,
     ) -> None:
-        """Scale ``pixels`` ((H, W) uint8 indices) with ``palette`` ((256, 3)) to the screen."""
+        """Scale ``pixels`` ((H, W) uint8 indices) with ``palette`` ((256, 3)) to the screen;
+        ``decorate`` may draw more overlay onto the screen (the audio bars)."""
         if pixels.shape != (self.height, self.width):
             raise ValueError(f"frame is {pixels.shape[1]}x{pixels.shape[0]}, display is {self.width}x{self.height}")
         if self._dirty:
@@ -264,6 +267,9 @@ class Display:
         self._dirty = bool(overlay_lines or error_lines)
         if overlay_lines:
             self._text_box(overlay_lines, top=True, fg=(255, 255, 255), bg=(0, 0, 0, 170))
+        if decorate is not None:
+            decorate(self.screen)
+            self._dirty = True
         if error_lines:
             self._text_box(error_lines, top=False, fg=(255, 255, 255), bg=(150, 0, 0, 210))
         pygame.display.flip()

@@ -20,6 +20,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from demokit.audio import overlay as audio_overlay
 from demokit.clock import Clock, open_clock
 from demokit.errors import InputError, InputErrors
 from demokit.framebuffer import Framebuffer
@@ -161,7 +162,11 @@ class Player:
             self.draw_errors = _error_lines(e)
         if self.display is not None:
             self.display.present(
-                self.fb.pixels, self.fb.palette, self.overlay_lines() if self.overlay else None, self.errors or None
+                self.fb.pixels,
+                self.fb.palette,
+                self.overlay_lines() if self.overlay else None,
+                self.errors or None,
+                audio_overlay.painter(self.demo.audio, self.t) if self.overlay else None,
             )
 
     def overlay_lines(self) -> list[str]:
