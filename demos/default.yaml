@@ -98,7 +98,7 @@ clips:
     palette: 250
     params: {mode: circle, colour: "#000000"}
 
-  # --- 12:0 rotozoom ----------------------------------------------------------------
+  # --- 12:0 rotozoom: driven by the music (demokit analyse music.ogg) ----------------
   - effect: rotozoom
     name: rotozoom
     start: 12:0
@@ -108,16 +108,17 @@ clips:
       texture: marble
       palette: rainbow
       spin: 25
-      zoom: {keys: [[0b, 0.6], [16b, 2.5, smooth], [32b, 0.8]]}
-      pulse: 0.3
-      pulse_rate: 0.52
+      # the keyed zoom, plus up to 0.8 more whenever the bass hits
+      zoom: {audio: bass, release: 0.12, range: [0, 0.8], keys: [[0b, 0.6], [16b, 2.5, smooth], [32b, 0.8]]}
+      pulse: 0
   - effect: text
     name: rotozoom-title
     start: 16:0
     end: 20:0
     layer: 2
     palette: [240, 241]
-    params: {text: "ROTOZOOM", scale: 4, y: 0.5, mode: static, wave: 6, wavelength: 90, wave_speed: 1.5, ink: "#ffffff"}
+    params: {text: "ROTOZOOM", scale: 4, y: 0.5, mode: static, wavelength: 90, wave_speed: 1.5, ink: "#ffffff",
+             wave: {audio: treble, release: 0.1, range: [2, 14]}}
   - effect: transition
     name: to-water
     start: 19:2
@@ -285,9 +286,7 @@ palette_events:
   - {flash: "#ffffff", start: 14:0, length: 1b}
   - {flash: "#ffffff", start: 15:0, length: 1b}
   - {flash: "#ffffff", start: 16:0, length: 2b}
-  - {flash: "#ff8040", start: 17:0, length: 1b}
-  - {flash: "#ff8040", start: 18:0, length: 1b}
-  - {flash: "#ff8040", start: 19:0, length: 1b}
+  - {flash: "#ff8040", on: beats, start: 17:0, end: 19:2, decay: 0.5b, range: [1, 127]}
   - {fade: "#000000", start: 20:0, length: 2:0, from: 1, to: 0}
   - {flash: "#ffffff", start: 28:0, length: 2b}
   - {flash: "#a0c0ff", start: 29:0, length: 1b}
