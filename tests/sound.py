@@ -50,3 +50,24 @@ def write_click_mod(path: Path, patterns: int = 2) -> Path:
     pattern = b"".join(row + b"\0" * 12 for row in rows)
     path.write_bytes(header + pattern * patterns + blip.tobytes())
     return path
+
+
+def write_click_xm(path: Path, patterns: int = 2) -> Path:
+    """A FastTracker 2 module with the same blips as :func:`write_click_mod` (speed 6,
+    125 BPM, a note every 4th row: clicks at 125 BPM from 0 s)."""
+    n = 2000
+    t = np.arange(n)
+    blip = (np.sin(2 * np.pi * t * 0.02) * np.exp(-t / 400) * 127).astype(np.int8)
+    delta = np.diff(blip.astype(np.int16), prepend=0).astype(np.int8)  # XM samples are delta-coded
+    header = b"Extended Module: " + b"clicks".ljust(20, b"\0") + b"\x1a" + b"demokit tests".ljust(20, b"\0")
+    header += struct.pack("<HIHHHHHHHH", 0x0104, 276, patterns, 0, 2, patterns, 1, 1, 6, 125)
+    header += bytes(range(patterns)).ljust(256, b"\0")
+    rows = b"".join(
+        (bytes([0x83, 49, 1]) if r % 4 == 0 else b"\x80") + b"\x80"  # C-4 instrument 1 on channel 1
+        for r in range(64)
+    )
+    pattern = struct.pack("<IBHH", 9, 0, 64, len(rows)) + rows
+    instrument = struct.pack("<I22sBHI", 243, b"blip", 0, 1, 40) + bytes(96) + bytes(96) + bytes(14) + bytes(4)
+    sample = struct.pack("<IIIBbBBbB22s", n, 0, 0, 64, 0, 0, 128, 0, 0, b"blip")
+    path.write_bytes(header + pattern * patterns + instrument + sample + delta.tobytes())
+    return path

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from sound import clicks, write_click_mod, write_wav
+from sound import clicks, write_click_mod, write_click_xm, write_wav
 
 from demokit.audio import cache
 from demokit.audio.analysis import FRAME_RATE
@@ -62,8 +62,9 @@ def test_the_bundled_demo_music_is_125_bpm_with_beat_0_at_the_start():
     assert abs(a.offset) < FRAME
 
 
-def test_a_tracker_module_is_rendered_and_analysed(tmp_path):
-    a = cache.analysis(write_click_mod(tmp_path / "clicks.mod"))
+@pytest.mark.parametrize("write", [write_click_mod, write_click_xm], ids=["mod", "xm"])
+def test_a_tracker_module_is_rendered_and_analysed(tmp_path, write):
+    a = cache.analysis(write(tmp_path / f"clicks.{write.__name__[-3:]}"))
     assert a.duration == pytest.approx(2 * 64 * 0.12, abs=0.05)  # two patterns of 64 rows at 0.12 s
     assert a.bpm == pytest.approx(125.0, abs=0.1)
     assert np.abs(a.onsets - 0.48 * np.arange(len(a.onsets))).max() <= FRAME

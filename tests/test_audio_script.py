@@ -239,3 +239,13 @@ def test_analyse_prints_the_tempo_and_first_beats(tmp_path, click_track, capsys)
 def test_analyse_reports_a_missing_file_in_one_line(tmp_path, capsys):
     assert main(["analyse", str(tmp_path / "none.ogg")]) == 1
     assert capsys.readouterr().err.strip() == f"{tmp_path / 'none.ogg'}: music file not found"
+
+
+def test_the_documented_audio_example_loads(tmp_path):
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "script-format.md").read_text()
+    example = re.search(r"## Audio tracks\n.*?```yaml\n(.*?)```", doc, re.S).group(1)
+    write_wav(tmp_path / "music.ogg", clicks(125, seconds=50)[0])  # the mixer goes by content, not name
+    (tmp_path / "doc.yaml").write_text("tempo: {bpm: 125}\n" + example)
+    demo = load_demo(tmp_path / "doc.yaml")
+    assert [c.effect for c in demo.clips] == ["rotozoom", "envmap"]
+    assert len(demo.palette_events) > 10 and any(name == "hit 1" for name, _ in demo.markers)
