@@ -13,6 +13,7 @@ import hashlib
 import io
 import zipfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import platformdirs
@@ -47,20 +48,24 @@ def key(path: Path) -> str:
 def _read(file: Path) -> Analysis | None:
     try:
         with np.load(file, allow_pickle=False) as data:
-            arrays = {name: data[name] for name in _FIELDS}
-            scalars = {name: float(data[name]) for name in _SCALARS}
+            return Analysis(
+                band_power=data["band_power"],
+                band_edges=data["band_edges"],
+                onset_strength=data["onset_strength"],
+                onsets=data["onsets"],
+                bpm=float(data["bpm"]),
+                offset=float(data["offset"]),
+                duration=float(data["duration"]),
+            )
     except (OSError, KeyError, ValueError, zipfile.BadZipFile):
         return None
-    return Analysis(**arrays, **scalars)
 
 
 def _write(file: Path, result: Analysis) -> None:
+    arrays: dict[str, Any] = {name: getattr(result, name) for name in _FIELDS}
+    arrays.update({name: np.float64(getattr(result, name)) for name in _SCALARS})
     buffer = io.BytesIO()
-    np.savez(
-        buffer,
-        **{name: getattr(result, name) for name in _FIELDS},
-        **{name: np.float64(getattr(result, name)) for name in _SCALARS},
-    )
+    np.savez(buffer, **arrays)
     try:
         file.parent.mkdir(parents=True, exist_ok=True)
         atomic.write_bytes(file, buffer.getvalue())

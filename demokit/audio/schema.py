@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from yaml.nodes import MappingNode, Node
@@ -135,7 +136,7 @@ class AudioReader:
             ch.error(f["range"], f"{what} range: expected [low, high], got {len(items)} values")
             return None, None
         lo, hi = (spec.min, spec.max) if bounded else (None, None)
-        ends = []
+        ends: list[Any] = []
         for item in items:
             if not vec:
                 ends.append(ch.number(item, f"{what} range", lo=lo, hi=hi))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -63,11 +64,13 @@ class AudioTrack:
         low: float | tuple[float, ...],
         high: float | tuple[float, ...],
         to_seconds: Callable[[float], float],
-        keys: Callable[[float], object] | None = None,
+        keys: Callable[[float], Any] | None = None,
     ) -> None:
         self._level = list(level)
         self._last = len(self._level) - 1
-        self._low, self._high = low, high
+        self._scalar = not isinstance(low, tuple)
+        self._low = (low,) if isinstance(low, (int, float)) else tuple(low)
+        self._high = (high,) if isinstance(high, (int, float)) else tuple(high)
         self._seconds = to_seconds
         self._keys = keys
 
@@ -79,16 +82,13 @@ class AudioTrack:
         a = self._level[i]
         return a + (self._level[i + 1] - a) * f if f > 0 else a
 
-    def __call__(self, beats: float):
+    def __call__(self, beats: float) -> float | tuple[float, ...]:
         x = self.level(self._seconds(beats))
-        lo, hi = self._low, self._high
-        if isinstance(lo, tuple):
-            value = tuple(a + (b - a) * x for a, b in zip(lo, hi, strict=True))  # type: ignore[arg-type]
-            if self._keys is not None:
-                value = tuple(v + k for v, k in zip(value, self._keys(beats), strict=True))  # type: ignore[call-overload]
-            return value
-        value = lo + (hi - lo) * x  # type: ignore[operator]
-        return value + self._keys(beats) if self._keys is not None else value  # type: ignore[operator]
+        values = [a + (b - a) * x for a, b in zip(self._low, self._high, strict=True)]
+        if self._keys is not None:
+            keyed = self._keys(beats)
+            values = [v + k for v, k in zip(values, (keyed,) if self._scalar else keyed, strict=True)]
+        return values[0] if self._scalar else tuple(values)
 
 
 def shaped(level: np.ndarray, gain: float, attack: float, release: float) -> list[float]:
