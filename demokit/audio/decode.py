@@ -88,7 +88,8 @@ def decode(path: Path) -> np.ndarray:
 def _halve(pcm: np.ndarray) -> np.ndarray:
     """Stereo int16 at the mixer rate → mono float64 at :data:`RATE` (the sums are exact
     int32 arithmetic, scaled once at the end)."""
-    mono = pcm.sum(axis=1, dtype=np.int32)
+    mono = pcm[:, 0].astype(np.int32)
+    mono += pcm[:, 1]
     n = max((len(mono) - 3) // 2, 0)
     y = mono[0 : 2 * n : 2] + 3 * mono[1 : 2 * n + 1 : 2]
     y += 3 * mono[2 : 2 * n + 2 : 2]
