@@ -115,3 +115,23 @@ def test_a_file_that_is_not_music_is_a_decode_error(tmp_path):
     bad.write_bytes(b"OggS but not really")
     with pytest.raises(DecodeError, match="bad.ogg"):
         cache.analysis(bad)
+
+
+@pytest.mark.parametrize("seconds", [0.001, 3.0])
+def test_silence_and_tiny_files_have_no_tempo_and_flat_levels(tmp_path, seconds, capsys):
+    from demokit.cli import main
+
+    path = write_wav(tmp_path / "quiet.wav", np.zeros(int(seconds * RATE)))
+    a = cache.analysis(path)
+    assert a.bpm == 0 and len(a.beats) == 0 and len(a.onsets) == 0
+    assert not a.rms().any() and not a.level(20, 150).any()
+    assert main(["analyse", str(path)]) == 0
+    assert "tempo: no steady beat found" in capsys.readouterr().out
+
+
+def test_music_longer_than_the_limit_is_refused(tmp_path, monkeypatch):
+    from demokit.audio import decode
+
+    monkeypatch.setattr(decode, "MAX_SECONDS", 1.0)
+    with pytest.raises(DecodeError, match=r"long.wav is 2 s long; analysis takes at most 1"):
+        cache.analysis(write_wav(tmp_path / "long.wav", np.zeros(2 * RATE)))

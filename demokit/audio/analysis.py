@@ -72,7 +72,9 @@ class Analysis:
 
     @property
     def beats(self) -> np.ndarray:
-        """Beat times (seconds) of the detected tempo over the whole music."""
+        """Beat times (seconds) of the detected tempo over the whole music (none without one)."""
+        if self.bpm <= 0:
+            return np.zeros(0)
         period = 60.0 / self.bpm
         return self.offset + period * np.arange(int(max(self.duration - self.offset, 0.0) / period) + 1)
 
