@@ -135,3 +135,25 @@ def test_music_longer_than_the_limit_is_refused(tmp_path, monkeypatch):
     monkeypatch.setattr(decode, "MAX_SECONDS", 1.0)
     with pytest.raises(DecodeError, match=r"long.wav is 2 s long; analysis takes at most 1"):
         cache.analysis(write_wav(tmp_path / "long.wav", np.zeros(2 * RATE)))
+
+
+def test_decoding_borrows_the_dummy_driver_and_leaves_the_mixer_as_it_was(tmp_path, monkeypatch):
+    import os
+
+    import pygame
+
+    monkeypatch.setenv("SDL_AUDIODRIVER", "no-such-driver")  # what the player would open later
+    cache.analysis(write_wav(tmp_path / "a.wav", clicks(125, seconds=2)[0]))
+    assert os.environ["SDL_AUDIODRIVER"] == "no-such-driver" and pygame.mixer.get_init() is None
+
+
+def test_a_mixer_running_in_another_format_is_a_decode_error(tmp_path, monkeypatch):
+    import pygame
+
+    monkeypatch.setenv("SDL_AUDIODRIVER", "dummy")
+    pygame.mixer.init(22050, -16, 1, 1024, allowedchanges=0)
+    try:
+        with pytest.raises(DecodeError, match=r"the mixer runs at \(22050, -16, 1\)"):
+            cache.analysis(write_wav(tmp_path / "a.wav", clicks(125, seconds=2)[0]))
+    finally:
+        pygame.mixer.quit()
