@@ -79,7 +79,7 @@ def test_the_cache_round_trips_exactly_and_is_keyed_by_content(tmp_path, audio_c
     cache._memory.clear()
     cached = cache.analysis(path)
     assert cached is not fresh
-    for name in ("band_power", "band_edges", "onset_strength", "onsets"):
+    for name in ("band_power", "band_edges", "onsets"):
         a, b = getattr(fresh, name), getattr(cached, name)
         assert a.dtype == b.dtype and np.array_equal(a, b)
     assert (cached.bpm, cached.offset, cached.duration) == (fresh.bpm, fresh.offset, fresh.duration)

@@ -60,7 +60,6 @@ class Analysis:
 
     band_power: np.ndarray  #: (frames, bands) float32
     band_edges: np.ndarray  #: (bands + 1,) Hz
-    onset_strength: np.ndarray  #: (frames,) float64, 0..1
     onsets: np.ndarray  #: onset times, seconds
     bpm: float
     offset: float  #: the first beat, seconds (-1/8 <= offset < 7/8 of a beat)
@@ -183,13 +182,24 @@ def _period_guess(strength: np.ndarray) -> float | None:
     if acf[lags[best]] <= 0:
         return None
     lag = float(lags[best])
-    if 0 < best < len(lags) - 1:  # parabolic peak interpolation
-        a, b, c = score[best - 1], score[best], score[best + 1]
-        lag += 0.5 * (a - c) / (a - 2 * b + c) if a - 2 * b + c < 0 else 0.0
+    if 0 < best < len(lags) - 1:
+        lag += _vertex(score[best - 1], score[best], score[best + 1])
     half = int(round(lag / 2))
     if half >= lo and acf[half - 1 : half + 2].max() >= HALF_PERIOD_SHARE * acf[lags[best]]:
         return lag / 2
     return lag
+
+
+def _vertex(a: float, b: float, c: float) -> float:
+    """Where the parabola through (-1, a), (0, b), (1, c) peaks (0 unless b is a true peak)."""
+    curve = a - 2 * b + c
+    return float(0.5 * (a - c) / curve) if curve < 0 else 0.0
+
+
+def _first_beat(beats: float) -> float:
+    """A beat position (in beats) as the first beat: within -1/8..7/8, so a beat a hair
+    before the music starts counts as the beat at its start."""
+    return (beats + 0.125) % 1.0 - 0.125
 
 
 def _fold(strength: np.ndarray, period: float) -> np.ndarray:
@@ -223,11 +233,9 @@ def tempo(strength: np.ndarray, bass_strength: np.ndarray) -> tuple[float, float
     if fold.max() < 1.5 * fold.mean():
         fold = _fold(strength, period)
     peak = int(np.argmax(fold))
-    a, b, c = fold[peak - 1], fold[peak], fold[(peak + 1) % FOLD_BINS]
-    shift = 0.5 * (a - c) / (a - 2 * b + c) if a - 2 * b + c < 0 else 0.0
+    shift = _vertex(fold[peak - 1], fold[peak], fold[(peak + 1) % FOLD_BINS])
     phase = (peak + 0.5 + shift) / FOLD_BINS + ONSET_LAG_FRAMES / period
-    phase = (phase + 0.125) % 1.0 - 0.125  # a beat just before 0 is at 0
-    return 60.0 * FRAME_RATE / period, phase * period / FRAME_RATE
+    return 60.0 * FRAME_RATE / period, _first_beat(phase) * period / FRAME_RATE
 
 
 def fit_grid(onsets: np.ndarray, bpm: float, offset: float) -> tuple[float, float]:
@@ -243,9 +251,7 @@ def fit_grid(onsets: np.ndarray, bpm: float, offset: float) -> tuple[float, floa
         return bpm, offset
     km, tm = k.mean(), t.mean()
     slope = float(((k - km) * (t - tm)).sum() / ((k - km) ** 2).sum())
-    first = float(tm - slope * km)
-    first = (first / slope + 0.125) % 1.0 * slope - 0.125 * slope  # a beat just before 0 is at 0
-    return 60.0 / slope, first
+    return 60.0 / slope, _first_beat(float(tm - slope * km) / slope) * slope
 
 
 def analyse(samples: np.ndarray) -> Analysis:
@@ -260,7 +266,6 @@ def analyse(samples: np.ndarray) -> Analysis:
     return Analysis(
         band_power=power,
         band_edges=edges,
-        onset_strength=strength,
         onsets=onsets,
         bpm=bpm,
         offset=offset,

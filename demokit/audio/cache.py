@@ -23,8 +23,8 @@ from demokit.audio import decode
 from demokit.audio.analysis import Analysis, analyse
 
 #: Bump when the analysis changes its numbers.
-VERSION = 1
-_FIELDS = ("band_power", "band_edges", "onset_strength", "onsets")
+VERSION = 2
+_FIELDS = ("band_power", "band_edges", "onsets")
 _SCALARS = ("bpm", "offset", "duration")
 #: Analyses kept in memory (a player reloading an edited music file adds one each time).
 MEMORY = 4
@@ -51,7 +51,6 @@ def _read(file: Path) -> Analysis | None:
             return Analysis(
                 band_power=data["band_power"],
                 band_edges=data["band_edges"],
-                onset_strength=data["onset_strength"],
                 onsets=data["onsets"],
                 bpm=float(data["bpm"]),
                 offset=float(data["offset"]),
