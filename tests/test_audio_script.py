@@ -249,3 +249,12 @@ def test_the_documented_audio_example_loads(tmp_path):
     demo = load_demo(tmp_path / "doc.yaml")
     assert [c.effect for c in demo.clips] == ["rotozoom", "envmap"]
     assert len(demo.palette_events) > 10 and any(name == "hit 1" for name, _ in demo.markers)
+
+
+def test_an_audio_track_pickles_for_worker_processes(tmp_path, sine):
+    import pickle
+
+    demo = load_demo(script(tmp_path, plasma("{speed: {audio: band, from: 800, to: 1250, keys: [[0b, 1], [4b, 2]]}}")))
+    track = demo.clips[0].params["speed"]
+    copy = pickle.loads(pickle.dumps(track))
+    assert [copy(b) for b in (1.0, 4.5, 6.0)] == [track(b) for b in (1.0, 4.5, 6.0)]

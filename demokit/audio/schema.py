@@ -103,7 +103,7 @@ class AudioReader:
             float(attack),  # type: ignore[arg-type]
             (PULSE_RELEASE if pulse else 0.0) if release is None else release,
         )
-        return AudioTrack(level, low, high, lambda b: tempo.seconds(start_beat + b), keys)
+        return AudioTrack(level, low, high, tempo, start_beat, keys)
 
     def _band(self, f: dict[str, Node], node: Node, what: str, kind: str | None) -> tuple[float, float]:
         """``from`` and ``to`` (Hz) of a ``band`` source; errors for other sources."""

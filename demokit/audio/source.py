@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from demokit.audio.analysis import FRAME_RATE, NAMED_BANDS, Analysis
+from demokit.tempo import TempoMap
 
 #: Sources and what they read.
 KINDS = ("bass", "mid", "treble", "band", "rms", "onset", "beat")
@@ -54,8 +55,9 @@ def follow(level: np.ndarray, attack: float, release: float) -> list[float]:
 class AudioTrack:
     """A scalar or vec3 parameter driven by the music (see the module docstring).
 
-    Called with beats since the clip started, like a keyframe track; ``to_seconds``
-    turns those into music time (the demo's tempo map and the clip's start beat).
+    Called with beats since the clip started, like a keyframe track; the demo's tempo
+    map and the clip's start beat turn those into music time. No closures, so a demo's
+    clips can be pickled (to worker processes).
     """
 
     def __init__(
@@ -63,7 +65,8 @@ class AudioTrack:
         level: Sequence[float],
         low: float | tuple[float, ...],
         high: float | tuple[float, ...],
-        to_seconds: Callable[[float], float],
+        tempo: TempoMap,
+        start_beat: float,
         keys: Callable[[float], Any] | None = None,
     ) -> None:
         self._level = list(level)
@@ -71,7 +74,7 @@ class AudioTrack:
         self._scalar = not isinstance(low, tuple)
         self._low = (low,) if isinstance(low, (int, float)) else tuple(low)
         self._high = (high,) if isinstance(high, (int, float)) else tuple(high)
-        self._seconds = to_seconds
+        self._tempo, self._start_beat = tempo, start_beat
         self._keys = keys
 
     def level(self, t: float) -> float:
@@ -83,7 +86,7 @@ class AudioTrack:
         return a + (self._level[i + 1] - a) * f if f > 0 else a
 
     def __call__(self, beats: float) -> float | tuple[float, ...]:
-        x = self.level(self._seconds(beats))
+        x = self.level(self._tempo.seconds(self._start_beat + beats))
         values = [a + (b - a) * x for a, b in zip(self._low, self._high, strict=True)]
         if self._keys is not None:
             keyed = self._keys(beats)
