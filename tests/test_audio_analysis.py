@@ -147,13 +147,27 @@ def test_decoding_borrows_the_dummy_driver_and_leaves_the_mixer_as_it_was(tmp_pa
     assert os.environ["SDL_AUDIODRIVER"] == "no-such-driver" and pygame.mixer.get_init() is None
 
 
-def test_a_mixer_running_in_another_format_is_a_decode_error(tmp_path, monkeypatch):
+def test_a_mixer_playing_in_another_format_sends_the_analysis_to_a_fresh_process(tmp_path, monkeypatch):
     import pygame
 
+    path = write_wav(tmp_path / "a.wav", clicks(125, seconds=3)[0])
+    alone = cache.analysis(path)
+    for file in (tmp_path / "cache").rglob("*.npz"):
+        file.unlink()
+    cache._memory.clear()
     monkeypatch.setenv("SDL_AUDIODRIVER", "dummy")
-    pygame.mixer.init(22050, -16, 1, 1024, allowedchanges=0)
+    pygame.mixer.init(48000, -16, 2, 1024, allowedchanges=0)  # a player on a 48 kHz sound card
     try:
-        with pytest.raises(DecodeError, match=r"the mixer runs at \(22050, -16, 1\)"):
-            cache.analysis(write_wav(tmp_path / "a.wav", clicks(125, seconds=2)[0]))
+        busy = cache.analysis(path)
+        assert pygame.mixer.get_init() == (48000, -16, 2)  # the player's mixer is untouched
+    finally:
+        pygame.mixer.quit()
+    assert np.array_equal(busy.band_power, alone.band_power) and np.array_equal(busy.onsets, alone.onsets)
+    bad = tmp_path / "bad.ogg"
+    bad.write_bytes(b"OggS but not really")
+    pygame.mixer.init(48000, -16, 2, 1024, allowedchanges=0)
+    try:
+        with pytest.raises(DecodeError, match="cannot decode bad.ogg"):
+            cache.analysis(bad)
     finally:
         pygame.mixer.quit()

@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import hashlib
 import io
+import os
+import subprocess
+import sys
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -72,6 +75,26 @@ def _write(file: Path, result: Analysis) -> None:
         pass  # a read-only cache only costs time
 
 
+def _analyse_elsewhere(path: Path, file: Path) -> Analysis:
+    """Analyse in a new process with its own mixer (this one plays in another format), and
+    read the result from the cache it writes."""
+    code = "import sys, pathlib; from demokit.audio import cache; cache.analysis(pathlib.Path(sys.argv[1]))"
+    env = dict(os.environ, SDL_AUDIODRIVER="dummy", PYGAME_HIDE_SUPPORT_PROMPT="1")
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-c", code, str(path)], env=env, capture_output=True, text=True, timeout=600
+        )
+    except subprocess.TimeoutExpired:
+        raise decode.DecodeError(f"analysing {path.name} took over 10 minutes") from None
+    result = _read(file)
+    if result is None and proc.returncode == 0:
+        raise decode.DecodeError(f"the mixer plays in another format and {file.parent} is not writable")
+    if result is None:
+        last = (proc.stderr.strip().splitlines() or ["the analysis process failed"])[-1]
+        raise decode.DecodeError(last.split(": ", 1)[-1] if "Error: " in last else last)
+    return result
+
+
 def analysis(path: Path) -> Analysis:
     """The analysis of the music at ``path`` (DecodeError when it cannot be decoded)."""
     try:
@@ -83,8 +106,11 @@ def analysis(path: Path) -> Analysis:
     file = cache_dir() / f"{k}.npz"
     result = _read(file)
     if result is None:
-        result = analyse(decode.decode(path))
-        _write(file, result)
+        try:
+            result = analyse(decode.decode(path))
+            _write(file, result)
+        except decode.MixerBusy:
+            result = _analyse_elsewhere(path, file)
     _memory[k] = result
     while len(_memory) > MEMORY:
         del _memory[next(iter(_memory))]

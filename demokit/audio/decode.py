@@ -1,9 +1,10 @@
 """Music file → mono float64 samples, decoded by pygame-ce's mixer (OGG, WAV, MOD, XM...).
 
 SDL_mixer already decodes every format the player plays (tracker modules are rendered by
-libxmp), so analysis hears exactly what the player plays. The mixer runs in the player's
-format (44.1 kHz, 16 bit, stereo, see :mod:`demokit.clock`); if it is not running yet it
-is opened on SDL's dummy driver, so no sound card is needed, and closed again.
+libxmp), so analysis hears exactly what the player plays. Decoding needs the mixer in one
+fixed format (44.1 kHz, 16 bit, stereo, what :mod:`demokit.clock` asks for); if it is not
+running yet it is opened on SDL's dummy driver, so no sound card is needed, and closed
+again; if it runs in another format, :class:`MixerBusy` says so.
 """
 
 from __future__ import annotations
@@ -28,6 +29,11 @@ class DecodeError(Exception):
     """The music cannot be decoded (bad file, unsupported format, too long)."""
 
 
+class MixerBusy(Exception):
+    """The mixer is playing in another format than :data:`MIXER_FORMAT` (a sound card that
+    wanted 48 kHz, say): decoding here would give other samples, so it must happen elsewhere."""
+
+
 def decoder_version() -> str:
     """The SDL_mixer that decodes (its resampler shapes the samples, so caches key on it)."""
     os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
@@ -45,7 +51,7 @@ def _mixer() -> Iterator[None]:
     running = pygame.mixer.get_init()
     if running is not None:
         if running != MIXER_FORMAT:
-            raise DecodeError(f"the mixer runs at {running}, analysis needs {MIXER_FORMAT}")
+            raise MixerBusy(f"the mixer runs at {running}, analysis needs {MIXER_FORMAT}")
         yield
         return
     saved = os.environ.get("SDL_AUDIODRIVER")
