@@ -184,3 +184,12 @@ def test_limits_leave_every_real_file_readable(shared_data):
         elif path.suffix.lower() == ".3ds":
             assert load_3ds(path).scene.meshes
     assert np.isfinite(load(shared_data / "pcu_199809" / "LUDWIG.3D").vertices).all()
+
+
+def test_a_morph_is_checked_like_a_transform():
+    head = 'frame 0\nmorph "m" 1 "t" 1 '
+    tail = "\ncamera 1 2 3 4 5 6 0 50\n"
+    e = _vue_error(head + "0 0 0 0 0 0 0 0 0 0 0 0" + tail)
+    assert "morph: the rotation and scale T1..T9 are singular" in e.message and (e.line, e.column) == (2, 19)
+    e = _vue_error(head + "1 0 0 0 1 0 0 0 1 0 0 1e30" + tail)
+    assert "morph: number 12 (1e+30) is out of range" in e.message and (e.line, e.column) == (2, 41)

@@ -223,8 +223,9 @@ def parse_keyfile(text: str, file: str | Path | None = None, fps: float | None =
         frame = VueFrame(n, [o.transform(n) for o in objects])
         frame.lights = [light.light(n) for light in lights]
         lens = float(c_lens(n)) if c_lens else fov_to_lens(float(c_fov(n))) if c_fov else 50.0
-        frame.viewport = Viewport("camera", c_pos(n), c_tgt(n), float(c_roll(n)) if c_roll else 0.0, lens)
-        problem = camera_problem(frame.viewport.position, frame.viewport.target, lens)
+        position, target = c_pos(n), c_tgt(n)
+        frame.viewport = Viewport("camera", position, target, float(c_roll(n)) if c_roll else 0.0, lens)
+        problem = camera_problem(position, target, lens)
         if problem is not None:
             raise doc.fail(top["camera"], f"camera at frame {n}: {problem}")
         vue.frames.append(frame)

@@ -222,6 +222,7 @@ class _Parser:
         if not isinstance(block, kinds):
             what = "light or camera" if kind is None else "light" if kind is _LightBuild else "camera"
             raise InputError(f"{label}: line outside a {what} object", line=line, column=1)
+        assert isinstance(block, (_LightBuild, _CameraBuild))  # checked just above, for the type checker
         if key in block.values:
             raise InputError(f'second {label}: line for "{block.name}"', line=line, column=1)
         block.values[key] = value

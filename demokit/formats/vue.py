@@ -113,7 +113,8 @@ class _Parser:
         elif keyword == "frame":
             self._start_frame(values[0], tokens[0], line)
         else:
-            _check_values(keyword, values, text, m.start(3), line)
+            columns = [n.start() + m.start(3) + 1 for n in re.finditer(r"\S+", m.group(3))]
+            _check_values(keyword, values, columns, line)
             self._command(keyword, m.group(2), values, line)
 
     def _version(self, value: float, token: str, line: int) -> None:
@@ -194,32 +195,34 @@ class _Parser:
                 column=column,
             )
         v = [_token_number(rest, i, text, line, f"morph T{i + 1}") for i in range(12)]
+        _check_values("morph", v, [column for _, column in rest], line)
         self._open_frame("morph", line).morphs.append(
             Morph(name, targets, np.array(v[:9]).reshape(3, 3), np.array(v[9:]))
         )
 
 
-def _check_values(keyword: str, v: list[float], text: str, start: int, line: int) -> None:
+def _check_values(keyword: str, v: list[float], columns: list[int], line: int) -> None:
     """Refuse numbers no scene can use: coordinates beyond ±MAX_COORDINATE, a transform that
-    flattens its object (singular matrix), a camera on its target or with an impossible lens."""
+    flattens its object (singular matrix), a camera on its target or with an impossible lens.
+    ``columns`` are where the numbers stand on the line."""
     bad = coordinate_problem(np.array(v))
     if bad is not None:
         raise InputError(
             f"{keyword}: number {bad + 1} ({v[bad]:g}) is out of range; values must lie within ±{MAX_COORDINATE:g}",
             line=line,
-            column=_column_of_number(text, start, bad),
+            column=columns[bad],
         )
-    if keyword == "transform" and not abs(np.linalg.det(np.array(v[:9]).reshape(3, 3))) > 0:
+    if keyword in ("transform", "morph") and not abs(np.linalg.det(np.array(v[:9]).reshape(3, 3))) > 0:
         raise InputError(
-            "transform: the rotation and scale T1..T9 are singular (determinant 0): the object would be "
+            f"{keyword}: the rotation and scale T1..T9 are singular (determinant 0): the object would be "
             "flattened to nothing",
             line=line,
-            column=_column_of_number(text, start, 0),
+            column=columns[0],
         )
     if keyword == "camera":
         problem = camera_problem(np.array(v[0:3]), np.array(v[3:6]), v[7])
         if problem is not None:
-            raise InputError(problem, line=line, column=_column_of_number(text, start, 7 if "lens" in problem else 3))
+            raise InputError(problem, line=line, column=columns[7 if "lens" in problem else 3])
 
 
 def _viewport(kind: str, v: list[float]) -> Viewport:
