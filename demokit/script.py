@@ -61,15 +61,11 @@ def compose(path: Path) -> Node | None:
     """The YAML node tree of a file (None for an empty file); InputError with position on bad YAML."""
     try:
         data = path.read_bytes()
-        text = data.decode("utf-8")
     except FileNotFoundError:
         raise InputError("demo script not found", path) from None
     except OSError as e:
         raise InputError(f"cannot read demo script: {e}", path) from None
-    except UnicodeDecodeError as e:
-        line = data.count(b"\n", 0, e.start) + 1
-        column = e.start - (data.rfind(b"\n", 0, e.start) + 1) + 1
-        raise InputError(f"not UTF-8 text: byte 0x{data[e.start]:02x} ({e.reason})", path, line, column) from None
+    text = yamlnodes.decode(data, path)
     return yamlnodes.compose(text, path)
 
 

@@ -106,6 +106,16 @@ def _node_tree(text: str, loader_class: type) -> Node | None:
         loader.dispose()
 
 
+def decode(data: bytes, file: str | Path) -> str:
+    """YAML text from a file's bytes: UTF-8, or an InputError at the first byte that is not."""
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        column = e.start - (data.rfind(b"\n", 0, e.start) + 1) + 1
+        raise InputError(f"not UTF-8 text: byte 0x{data[e.start]:02x} ({e.reason})", file, line, column) from None
+
+
 def compose(text: str, file: str | Path | None, what: str = "invalid YAML") -> Node | None:
     """The node tree of ``text`` (None when empty); an InputError at the problem's line and column."""
     try:

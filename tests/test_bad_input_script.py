@@ -163,3 +163,17 @@ def test_the_players_error_box_shows_the_position(tmp_path, bad, where):
         player.errors
     )
     assert lines[-1].startswith("reload failed: ")
+
+
+def test_bytes_that_are_not_utf8_and_control_characters_are_positioned(positioned, tmp_path, capsys):
+    assert positioned("clips:\n  - \x03\n") == [
+        "2:5: invalid YAML: character #x0003 (control characters are not allowed)"
+    ]
+    path = tmp_path / "latin.yaml"
+    path.write_bytes(b"title: caf\xe9\n")
+    assert main(["check", str(path)]) == 1
+    assert capsys.readouterr().err == f"{path}:1:11: not UTF-8 text: byte 0xe9 (invalid continuation byte)\n"
+    keys = tmp_path / "cam.keys"
+    keys.write_bytes(b"camera: \xff\n")
+    assert main(["convert", str(keys), "-o", str(tmp_path / "x.vue")]) == 1
+    assert capsys.readouterr().err == f"{keys}:1:9: not UTF-8 text: byte 0xff (invalid start byte)\n"

@@ -35,6 +35,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from demokit import spline, yamlnodes
 from demokit.errors import InputError
+from demokit.formats._io import read_bytes
 from demokit.formats.model import (
     MAX_COORDINATE,
     MAX_FRAMES,
@@ -285,11 +286,7 @@ def _light(doc: _Doc, name: str, node: Node) -> _LightPath:
 def load_keyfile(path: str | Path, fps: float | None = None) -> Vue:
     """Read and evaluate a key file (``fps`` as in :func:`parse_keyfile`)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"cannot read: {e}", path) from None
-    return parse_keyfile(text, path, fps)
+    return parse_keyfile(yamlnodes.decode(read_bytes(path), path), path, fps)
 
 
 def load_animation(path: str | Path, fps: float | None = None) -> Vue:
