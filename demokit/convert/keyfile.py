@@ -35,6 +35,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from demokit import quaternion, spline, yamlnodes
 from demokit.errors import InputError
+from demokit.formats._io import read_bytes
 from demokit.formats.model import (
     MAX_COORDINATE,
     MAX_FRAMES,
@@ -226,8 +227,9 @@ def parse_keyfile(text: str, file: str | Path | None = None, fps: float | None =
         frame = VueFrame(n, [o.transform(n) for o in objects])
         frame.lights = [light.light(n) for light in lights]
         lens = float(c_lens(n)) if c_lens else fov_to_lens(float(c_fov(n))) if c_fov else 50.0
-        frame.viewport = Viewport("camera", c_pos(n), c_tgt(n), float(c_roll(n)) if c_roll else 0.0, lens)
-        problem = camera_problem(frame.viewport.position, frame.viewport.target, lens)
+        position, target = c_pos(n), c_tgt(n)
+        frame.viewport = Viewport("camera", position, target, float(c_roll(n)) if c_roll else 0.0, lens)
+        problem = camera_problem(position, target, lens)
         if problem is not None:
             raise doc.fail(top["camera"], f"camera at frame {n}: {problem}")
         vue.frames.append(frame)
@@ -287,11 +289,7 @@ def _light(doc: _Doc, name: str, node: Node) -> _LightPath:
 def load_keyfile(path: str | Path, fps: float | None = None) -> Vue:
     """Read and evaluate a key file (``fps`` as in :func:`parse_keyfile`)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"cannot read: {e}", path) from None
-    return parse_keyfile(text, path, fps)
+    return parse_keyfile(yamlnodes.decode(read_bytes(path), path), path, fps)
 
 
 def load_animation(path: str | Path, fps: float | None = None) -> Vue:
