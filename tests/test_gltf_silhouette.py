@@ -171,3 +171,28 @@ def test_silhouette_matches_llvmpipe(gl, shared_data, name, times):
         iou = (ours & ref).sum() / union if union else 1.0
         assert ref.sum() > 200 or name == "AnimatedTriangle", f"{name} t={t}: the reference sees too little"
         assert iou >= 0.995, f"{name} t={t}: IoU {iou:.4f} ({(ours ^ ref).sum()} pixels differ of {union})"
+
+
+def obj_triangles(path) -> np.ndarray:
+    """The OBJ's faces read independently: v lines and fan-triangulated f lines, Y up."""
+    vertices, tris = [], []
+    for line in path.read_text().splitlines():
+        words = line.split()
+        if words[:1] == ["v"]:
+            vertices.append([float(w) for w in words[1:4]])
+        elif words[:1] == ["f"]:
+            idx = [int(w.split("/")[0]) - 1 for w in words[1:]]
+            tris.extend([idx[0], idx[k], idx[k + 1]] for k in range(1, len(idx) - 1))
+    return np.array(vertices)[np.array(tris)]
+
+
+@pytest.mark.parametrize("name", ["pcu_200310/beethoven.obj", "spot/spot_triangulated.obj"])
+def test_obj_silhouette_matches_llvmpipe(gl, shared_data, name):
+    path = shared_data / name
+    renderer = Renderer(load_scene(path), shading="flat")
+    fb = Framebuffer(W, H)
+    renderer.render(fb, 0.0)
+    ours = fb.zbuf > 0
+    ref = gl_mask(gl, obj_triangles(path), renderer.camera_at(renderer.playback.state(0.0)))
+    iou = (ours & ref).sum() / (ours | ref).sum()
+    assert ref.sum() > 5000 and iou >= 0.995, f"{name}: IoU {iou:.4f}"
