@@ -81,3 +81,22 @@ def test_the_frozen_entry_renders_the_archive_in_its_bundle(tmp_path, monkeypatc
     assert main(["render", "-o", str(tmp_path / "reference"), "--end", "0.1", "--fps", "20"]) == 0
     for ref in sorted((tmp_path / "reference").glob("*.png")):
         assert (tmp_path / "frames" / ref.name).read_bytes() == ref.read_bytes()
+
+
+def test_a_plugin_files_imports_go_into_the_executable(tmp_path):
+    """plugins/ files are loaded from the archive at run time, so PyInstaller must be told what they import."""
+    from test_pack_collect import make_demo
+
+    from demokit.pack import collect
+    from demokit.pack.exe import pyinstaller_args
+
+    script, extra = make_demo(tmp_path)  # its plugin imports numpy
+    args = pyinstaller_args("sunrise", tmp_path / "demo.zip", tmp_path, collect(script, [extra]), video=False)
+    hidden = [args[i + 1] for i, a in enumerate(args) if a == "--hidden-import"]
+    assert "numpy" in hidden
+    assert args[args.index("--name") + 1] == "sunrise"
+    assert (
+        "imageio_ffmpeg" == args[args.index("imageio_ffmpeg")]
+        and args[args.index("imageio_ffmpeg") - 1] == "--exclude-module"
+    )
+    assert (tmp_path / "src" / "demokit_effects" / "__init__.py").is_file()  # found under its import name

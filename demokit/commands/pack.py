@@ -60,7 +60,7 @@ def _earlier_build(folder: Path) -> bool:
 
 
 def run(args: argparse.Namespace) -> int:
-    from demokit.pack import archive_bytes, collect, write_archive
+    from demokit.pack import collect, write_archive
 
     script = scriptargs.script_path(args.script)
     found = collect(script, args.assets)
@@ -78,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
     from demokit.pack.exe import build
 
     name = args.output.resolve().name or Path(found.script).stem
-    exe = build(name, archive_bytes(found), found.packages, args.output, video=args.video)
+    exe = build(found, name, args.output, video=args.video)
     total = sum(p.stat().st_size for p in args.output.rglob("*") if p.is_file() and not p.is_symlink())
     print(f"wrote {exe} ({total / 2**20:.0f} MiB folder); run it, or {exe} --window, or {exe} --render OUT")
     return 0

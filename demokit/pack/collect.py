@@ -40,6 +40,8 @@ class Collection:
     effects: dict[str, dict[str, str]] = field(default_factory=dict)
     #: Installed distributions the demo's effects and plugin files use, with their versions.
     packages: dict[str, str] = field(default_factory=dict)
+    #: Installed top-level modules the ``plugins/`` files import (an executable must include them).
+    imports: set[str] = field(default_factory=set)
 
 
 def _inside(path: Path, base: Path) -> str | None:
@@ -55,6 +57,8 @@ def _join(prefix: str, name: str) -> str:
 
 
 class _Collector:
+    """Turns the recorded lookups of one script into archive names, noting what cannot be packed."""
+
     def __init__(self, script: Path, asset_folders: Sequence[Path]) -> None:
         self.script = script
         self.base = script.resolve().parent
@@ -109,7 +113,7 @@ class _Collector:
 
     def check_found_the_same(self, files: list[assets.Lookup]) -> None:
         """Each name must find the same file in the unpacked archive as it does here."""
-        order = [p for p in self.out.folders] + [""]
+        order = [*self.out.folders, ""]
         for look in files:
             if look.folder not in self.prefixes:
                 continue
@@ -131,6 +135,7 @@ class _Collector:
                 self.problem(problem)
                 explained.add(name)
             self.out.packages.update(found.packages)
+            self.out.imports |= found.modules
         for failure in registry.failures:
             if failure.plugin.startswith(f"{plugins.FOLDER}/") and failure.plugin not in explained:
                 self.problem(str(failure))

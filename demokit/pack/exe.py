@@ -14,11 +14,13 @@ import shutil
 import subprocess
 import sys
 import tempfile
-from importlib import metadata
 from pathlib import Path
 
 from demokit.errors import InputError
 from demokit.pack import app
+from demokit.pack.archive import archive_bytes
+from demokit.pack.collect import Collection
+from demokit.pack.imports import distributions
 
 #: demokit's own packages (the effects are loaded through an entry point, so nothing imports them).
 PACKAGES = ("demokit", "demokit_effects")
@@ -31,7 +33,7 @@ def _pyinstaller() -> None:
 
 def _top_level_modules(dist: str) -> list[str]:
     """The importable top-level names a distribution installs (its plugin modules)."""
-    return sorted({m for m, dists in metadata.packages_distributions().items() if dist in dists})
+    return sorted(m for m, dists in distributions().items() if dist in dists)
 
 
 def _copy_sources(modules: list[str], into: Path) -> None:
@@ -48,9 +50,15 @@ def _copy_sources(modules: list[str], into: Path) -> None:
             shutil.copy2(spec.origin, into / f"{module}.py")
 
 
-def pyinstaller_args(name: str, archive: Path, work: Path, packages: dict[str, str], video: bool) -> list[str]:
+def _effect_packages(collection: Collection) -> list[str]:
+    """Installed plugin distributions (other than demokit) whose effects the demo uses."""
+    return sorted({o["package"] for o in collection.effects.values() if o.get("package", "demokit") != "demokit"})
+
+
+def pyinstaller_args(name: str, archive: Path, work: Path, collection: Collection, video: bool) -> list[str]:
     """PyInstaller's command line for the program ``name`` playing ``archive``."""
-    plugin_modules = [m for dist in sorted(set(packages) - {"demokit"}) for m in _top_level_modules(dist)]
+    packages = _effect_packages(collection)
+    plugin_modules = [m for dist in packages for m in _top_level_modules(dist)]
     _copy_sources([*PACKAGES, *plugin_modules], work / "src")
     args = [
         sys.executable, "-m", "PyInstaller", str(Path(app.__file__)),
@@ -68,21 +76,23 @@ def pyinstaller_args(name: str, archive: Path, work: Path, packages: dict[str, s
         args += ["--collect-all", "imageio_ffmpeg"]
     else:
         args += ["--exclude-module", "imageio_ffmpeg"]
-    for dist in sorted(set(packages) - {"demokit"}):
+    for dist in packages:  # entry points need their metadata; nothing imports their modules
         args += ["--copy-metadata", dist]
     for module in plugin_modules:
         args += ["--collect-submodules", module]
+    for module in sorted(collection.imports):  # imported by plugins/ files, which are loaded from the archive
+        args += ["--hidden-import", module]
     return args
 
 
-def build(name: str, archive: bytes, packages: dict[str, str], output: Path, video: bool = False) -> Path:
-    """Build ``output/`` holding the executable ``name``; the path of the executable."""
+def build(collection: Collection, name: str, output: Path, video: bool = False) -> Path:
+    """Build ``output/`` holding the executable ``name`` that plays ``collection``; the executable's path."""
     _pyinstaller()
     with tempfile.TemporaryDirectory(prefix="demokit-exe-") as tmp:
         work = Path(tmp)
-        (work / app.ARCHIVE).write_bytes(archive)
+        (work / app.ARCHIVE).write_bytes(archive_bytes(collection))
         proc = subprocess.run(
-            pyinstaller_args(name, work / app.ARCHIVE, work, packages, video), capture_output=True, text=True
+            pyinstaller_args(name, work / app.ARCHIVE, work, collection, video), capture_output=True, text=True
         )
         if proc.returncode != 0:
             lines = [line for line in proc.stderr.splitlines() if line.strip()]

@@ -18,9 +18,10 @@ from pathlib import Path
 
 @dataclass
 class PluginImports:
-    """Problems (one line each) and the installed distributions a plugin file needs."""
+    """Problems (one line each), the installed modules a plugin file imports and their distributions."""
 
     problems: list[str] = field(default_factory=list)
+    modules: set[str] = field(default_factory=set)
     packages: dict[str, str] = field(default_factory=dict)
 
 
@@ -40,7 +41,8 @@ def top_level_imports(source: str) -> list[tuple[str, int]]:
 
 
 @cache
-def _distributions() -> dict[str, list[str]]:
+def distributions() -> dict[str, list[str]]:
+    """Importable top-level name → the installed distributions providing it."""
     return dict(metadata.packages_distributions())
 
 
@@ -67,6 +69,7 @@ def check_plugin(path: Path) -> PluginImports:
                 f"{path}:{line}: plugin imports {module!r}, which is not installed here, so the demo would not play elsewhere"
             )
             continue
-        for dist in _distributions().get(module, []):
+        result.modules.add(module)
+        for dist in distributions().get(module, []):
             result.packages[dist] = metadata.version(dist)
     return result
