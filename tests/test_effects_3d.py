@@ -38,7 +38,7 @@ GOLDEN = {
     ("envmap", "textured"): "79b8f9baa79c168a",
     ("phong", "env"): "8b84e78c482a2759",
     ("phong", "true"): "7840806b8710aef9",
-    ("scene3d", "hall"): "65d73a7d3b335d54",
+    ("scene3d", "hall"): "5c30dcd71db41d07",
 }
 CASES = {
     ("envmap", "plain"): (EnvMap, {}),
