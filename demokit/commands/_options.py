@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import argparse
+import dataclasses
 import re
 
 from demokit.errors import UsageError
+from demokit.raster import threads
 
 
 def parse_size(text: str, limit: int = 16384) -> tuple[int, int]:
@@ -13,3 +16,27 @@ def parse_size(text: str, limit: int = 16384) -> tuple[int, int]:
     if not m or not (1 <= int(m[1]) <= limit and 1 <= int(m[2]) <= limit):
         raise UsageError(f"--size {text!r}: expected WxH such as 640x480, width and height 1..{limit}")
     return int(m[1]), int(m[2])
+
+
+def add_threads(parser: argparse.ArgumentParser) -> None:
+    """``--threads N`` (default ``DEMOKIT_THREADS``, else every core): the rasterizer's thread
+    count, set when the command line is parsed, so a command adds it with this one call."""
+    parser.add_argument(
+        "--threads",
+        type=_threads,
+        default=threads.ENV,  # a string default goes through ``type`` too: the variable is checked
+        metavar="N",
+        help=f"threads to draw each frame with (default: ${threads.ENV}, else every core); same picture for any N",
+    )
+
+
+def _threads(text: str) -> int:
+    try:
+        return threads.configure(None if text == threads.ENV else threads.parse(text, "--threads"))
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
+def at_size(demo, size: tuple[int, int] | None):
+    """``demo`` drawn at ``size`` (WIDTH, HEIGHT) instead of its script's screen size; None keeps it."""
+    return demo if size is None else dataclasses.replace(demo, width=size[0], height=size[1])

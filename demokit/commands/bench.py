@@ -9,6 +9,8 @@ then how long a fresh process needs to draw its first frame. Other suites:
   video     what mp4 output adds per 320x200 frame
   demo      the default demo: frames per second of effect time, 10 s to mp4
   player    one player iteration per frame of the default demo in a 640x480 window
+  llvmpipe  LUDWIG (--assets: the PC Underground 9/98 folder) against Mesa llvmpipe, interleaved,
+            at 640x480 and 1920x1080 (or --size); needs moderngl: pip install 'demokit[bench]'
 
 examples:
   demokit bench
@@ -16,20 +18,24 @@ examples:
   demokit bench --json > bench.json
   demokit bench --suite demo --suite player
   demokit bench --suite all --json
+  demokit bench --threads 1 --size 640x480 --shading texture_gouraud
+  demokit bench --suite llvmpipe --assets /data/pcu_199809 --runs 21
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
 
-from demokit import bench, bench_suites
-from demokit.commands._options import parse_size
+from demokit import bench, bench_llvmpipe, bench_suites
+from demokit.commands._options import add_threads, parse_size
 from demokit.errors import UsageError
 from demokit.raster import SHADINGS
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_threads(parser)
     parser.add_argument("--json", action="store_true", help="print a JSON list of results instead of a table")
     parser.add_argument(
         "--size", nargs="+", action="extend", metavar="WxH", help="screen sizes (default: 320x200 640x480 1920x1080)"
@@ -46,9 +52,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--suite",
         action="append",
-        choices=[*bench_suites.SUITES, "all"],
+        choices=[*bench_suites.SUITES, "all", "llvmpipe"],
         metavar="NAME",
-        help=f"what to time (repeatable): {', '.join(bench_suites.SUITES)} or all (default: raster)",
+        help=f"what to time (repeatable): {', '.join(bench_suites.SUITES)} or all (default: raster); llvmpipe",
+    )
+    parser.add_argument(
+        "--assets", type=Path, metavar="DIR", help="folder with LUDWIG.ASC/.VUE, TEXTURE.BMP (llvmpipe)"
     )
 
 
@@ -62,7 +71,9 @@ def run(args: argparse.Namespace) -> int:
     rows = []
     if "raster" in suites:
         rows += _raster(sizes, shadings, args.runs, args.json)
-    for name in (s for s in suites if s != "raster"):
+    if "llvmpipe" in suites:
+        rows += _llvmpipe(args.assets, [parse_size(s) for s in args.size] if args.size else None, args.runs, args.json)
+    for name in (s for s in suites if s not in ("raster", "llvmpipe")):
         result = {"suite": name, **bench_suites.run(name)}
         rows.append(result)
         if not args.json:
@@ -97,4 +108,23 @@ def _raster(sizes, shadings, runs: int, quiet: bool) -> list[dict]:
             f"\nfresh process, first frame ({shadings[0]}): {one:.2f} s wall; "
             f"one frame of each of {len(shadings)} shadings: {every:.2f} s wall ({inner:.2f} s after interpreter start)"
         )
+    return rows
+
+
+def _llvmpipe(folder: Path | None, sizes, runs: int, quiet: bool) -> list[dict]:
+    if folder is None:
+        raise UsageError("--suite llvmpipe needs --assets DIR: the folder with LUDWIG.ASC, LUDWIG.VUE and TEXTURE.BMP")
+    try:
+        import moderngl  # noqa: F401
+    except ImportError:
+        raise UsageError("--suite llvmpipe needs moderngl: pip install 'demokit[bench]'") from None
+    rows = bench_llvmpipe.run(folder, sizes or bench_llvmpipe.SIZES, runs)
+    if not quiet:
+        for r in rows:
+            print(
+                f"LUDWIG {r['size']:>10} frame {r['frame']:g}: demokit {r['demokit_ms']:.3f} ms "
+                f"({r['threads']} threads), llvmpipe {r['llvmpipe_ms']:.3f} ms (LP_NUM_THREADS={r['lp_num_threads']}), "
+                f"ratio {r['ratio']:.2f} (medians of {r['runs']} interleaved runs)",
+                flush=True,
+            )
     return rows

@@ -16,7 +16,8 @@ import argparse
 import sys
 
 from demokit import scriptargs
-from demokit.commands.render import demo_time
+from demokit.commands._options import add_threads, at_size
+from demokit.commands.render import _size, demo_time
 
 
 def _scale(text: str) -> int:
@@ -27,9 +28,13 @@ def _scale(text: str) -> int:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     scriptargs.add_arguments(parser)
+    add_threads(parser)
     parser.add_argument("--window", action="store_true", help="play in a window instead of fullscreen")
     parser.add_argument(
         "--scale", type=_scale, help="screen pixels per framebuffer pixel (default: the largest that fits)"
+    )
+    parser.add_argument(
+        "--size", type=_size, help="draw the frames at WIDTHxHEIGHT, not scaled up (default: the script's)"
     )
     parser.add_argument("--start", help="start time (script notation: 12.5, 16b, 4:0, 128r)")
 
@@ -39,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     from demokit.player import play
     from demokit.script import load_demo
 
-    demo = scriptargs.load(args)
+    demo = at_size(scriptargs.load(args), args.size)
     for warning in demo.warnings:
         print(f"demokit: warning: {warning}", file=sys.stderr)
     start = demo_time(args.start, demo, "--start") or 0.0
@@ -49,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
             fullscreen=not args.window,
             scale=args.scale,
             start=start,
-            load=lambda path: load_demo(path, assets=args.assets),
+            load=lambda path: at_size(load_demo(path, assets=args.assets), args.size),
         )
     except NoDisplayError as e:
         command = " ".join(["demokit render"] + ([str(args.script)] if args.script else []) + ["-o demo.mp4"])

@@ -18,7 +18,7 @@ import argparse
 from pathlib import Path
 
 from demokit import scriptargs
-from demokit.commands._options import parse_size
+from demokit.commands._options import add_threads, parse_size
 from demokit.errors import UsageError
 from demokit.tempo import parse_time
 
@@ -52,6 +52,7 @@ def _fps(text: str) -> float:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     scriptargs.add_arguments(parser)
+    add_threads(parser)
     parser.add_argument(
         "-o", "--output", required=True, type=Path, help="OUT.mp4 / .mkv / .webm, or a folder for PNG frames"
     )

@@ -20,11 +20,12 @@ from pathlib import Path
 
 from demokit import palette as pal
 from demokit import pngio
-from demokit.commands._options import parse_size
+from demokit.commands._options import add_threads, parse_size
 from demokit.errors import InputError, UsageError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_threads(p)
     p.add_argument("file", type=Path, help="scene: .asc (or a .3d mesh)")
     p.add_argument("--vue", type=Path, help="animation to play on the scene: a .vue file, or a key file (.keys)")
     p.add_argument(

@@ -14,7 +14,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from demokit.raster import batch, clip
+from demokit.raster import bands, batch, clip, threads
 from demokit.raster.batch import SPEC_STEPS
 
 SHADINGS = ("flat", "gouraud", "texture_affine", "texture_persp", "texture_gouraud", "envmap", "phong_env", "phong")
@@ -45,9 +45,7 @@ class Projection:
             raise ValueError(f"projection needs 0 < near < far, got near={self.near}, far={self.far}")
 
     @classmethod
-    def for_screen(
-        cls, width: int, height: int, fov: float = 60.0, near: float = 0.1, far: float = 1e9
-    ) -> Projection:
+    def for_screen(cls, width: int, height: int, fov: float = 60.0, near: float = 0.1, far: float = 1e9) -> Projection:
         """Square pixels, horizontal field of view ``fov`` degrees, centred on the screen."""
         f = 0.5 * width / np.tan(np.radians(fov) / 2)
         return cls(f, f, width / 2, height / 2, near, far)
@@ -107,7 +105,9 @@ class _Batch:
 def _array(value, name: str, dtype, shape: tuple) -> np.ndarray:
     """``value`` as a C-contiguous writeable array of ``dtype``; ``None`` in ``shape`` is free."""
     arr = np.asarray(value)
-    if arr.ndim != len(shape) or any(want is not None and got != want for got, want in zip(arr.shape, shape)):
+    if arr.ndim != len(shape) or any(
+        want is not None and got != want for got, want in zip(arr.shape, shape, strict=True)
+    ):
         want = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
         raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
     if dtype == np.uint8 and arr.dtype != np.uint8:
@@ -202,30 +202,43 @@ def _triangles(tris, n_verts: int) -> np.ndarray:
     return np.ascontiguousarray(arr, dtype=np.int64)
 
 
+def _bounds(xy: np.ndarray, height: int, n: int) -> list[int]:
+    """Bounds of ``n`` bands of equal height over the rows the vertices span (a model in
+    the middle of the screen is split, not the empty rows above and below it)."""
+    y = xy[:, 1]
+    y = y[np.isfinite(y)]
+    lo = int(np.clip(np.floor(y.min()), 0, height)) if len(y) else 0
+    hi = int(np.clip(np.ceil(y.max()) + 1, lo, height)) if len(y) else 0
+    return [int(b) for b in np.linspace(lo, hi, n + 1).round()]
+
+
 def _raster(fb, xy, inv_z, tris, b: _Batch, ztest, zwrite, cull, span) -> int:
     if int(span) < 1:
         raise ValueError(f"span must be >= 1 pixels, got {span}")
     pixels, zbuf = _target(fb)
-    return int(
-        b.kernel(
-            pixels,
-            zbuf,
-            xy,
-            inv_z,
-            tris,
-            b.colors,
-            b.attr,
-            b.tex,
-            b.env,
-            b.table,
-            b.light,
-            b.spec,
-            bool(ztest),
-            bool(zwrite),
-            bool(cull),
-            int(span),
-        )
+    args = (
+        pixels,
+        zbuf,
+        xy,
+        inv_z,
+        tris,
+        b.colors,
+        b.attr,
+        b.tex,
+        b.env,
+        b.table,
+        b.light,
+        b.spec,
+        bool(ztest),
+        bool(zwrite),
+        bool(cull),
+        int(span),
     )
+    n = threads.count()
+    if n == 1:
+        return int(b.kernel(*args, (0, pixels.shape[0])))
+    bounds = _bounds(xy, pixels.shape[0], n * bands.BANDS_PER_THREAD)
+    return bands.run(lambda rows: int(b.kernel(*args, rows)), bounds, n)
 
 
 @lru_cache(maxsize=32)

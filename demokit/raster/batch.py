@@ -177,15 +177,18 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn):
 
     @kernel
     def raster_batch(
-        pixels, zbuf, xy, inv_z, tris, colors, attr, tex, env, table, light, spec, ztest, zwrite, cull, span
+        pixels, zbuf, xy, inv_z, tris, colors, attr, tex, env, table, light, spec, ztest, zwrite, cull, span, rows
     ):
-        """Draw every triangle of ``tris`` into ``pixels``/``zbuf``; returns pixels written.
+        """Draw every triangle of ``tris`` into rows ``rows[0]..rows[1]`` of ``pixels``/``zbuf``;
+        returns pixels written.
 
         ``attr`` (V, K): the columns of :func:`attributes`; ``tex``, ``env``: (256, 256)
         uint8; ``table``: (L, 256) shade table; ``light`` (8,) and ``spec`` (SPEC_STEPS,)
         the Phong terms in levels (see ``PhongLight.arrays``).
         """
         height, width = pixels.shape
+        row_lo = max(rows[0], 0)
+        row_hi = min(rows[1], height)
         pix = pixels.reshape(-1)
         zb = zbuf.reshape(-1)
         texf = tex.reshape(-1)
@@ -255,7 +258,11 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn):
                 i2 = tris[t - 1, 2]
                 if min(i0, min(i1, i2)) < 0 or max(i0, max(i1, i2)) >= nv:
                     continue
-                fx0, fy0, fx1, fy1, fx2, fy2 = xy[i0, 0], xy[i0, 1], xy[i1, 0], xy[i1, 1], xy[i2, 0], xy[i2, 1]
+                # Wholly above or below the rows drawn (a screen band): skip before any set-up.
+                fy0, fy1, fy2 = xy[i0, 1], xy[i1, 1], xy[i2, 1]
+                if max(fy0, max(fy1, fy2)) < row_lo - 1.0 or min(fy0, min(fy1, fy2)) > row_hi + 1.0:
+                    continue
+                fx0, fx1, fx2 = xy[i0, 0], xy[i1, 0], xy[i2, 0]
                 if not (
                     abs(fx0) <= GUARD
                     and abs(fy0) <= GUARD
@@ -281,8 +288,8 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn):
                 # No pixel centre in the bounding box, or the box is off-screen: nothing to draw.
                 col_lo = max(first_row(min(x0, min(x1, x2))), 0)
                 col_hi = min((max(x0, max(x1, x2)) - HALF) // SUB + 1, width)
-                lo = max(first_row(min(y0, min(y1, y2))), 0)
-                hi = min(first_row(max(y0, max(y1, y2)) + 1), height)
+                lo = max(first_row(min(y0, min(y1, y2))), row_lo)
+                hi = min(first_row(max(y0, max(y1, y2)) + 1), row_hi)
                 if col_lo >= col_hi or lo >= hi:
                     continue
                 if area2 < 0:  # front face: counter-clockwise on screen; orient it E > 0 inside

@@ -1,0 +1,213 @@
+"""Drawing with N threads (screen bands) gives exactly the one-thread frame, for any N."""
+
+import threading
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from test_effects_3d import CASES, DEMOS, GOLDEN, digest, render
+
+from demokit import bench
+from demokit.framebuffer import Framebuffer
+from demokit.raster import SHADINGS, PhongLight, bands, draw_triangles, threads
+from demokit.raster.api import _bounds
+
+COUNTS = (2, 3, 7)
+
+
+@pytest.fixture
+def use_threads(monkeypatch):
+    """Set the thread count for one test; the process setting is restored afterwards."""
+    monkeypatch.setattr(threads, "_count", None)
+    return threads.configure
+
+
+def frame(draw, n: int, size=(160, 100)) -> tuple[bytes, bytes, int]:
+    threads.configure(n)
+    fb = Framebuffer(*size)
+    fb.clear(3)
+    fb.clear_z()
+    drawn = draw(fb)
+    return fb.pixels.tobytes(), fb.zbuf.tobytes(), drawn
+
+
+@pytest.mark.parametrize("n", (1, *COUNTS))
+@pytest.mark.parametrize("case", list(CASES), ids=lambda c: "-".join(c))
+def test_golden_frames_for_any_thread_count(case, n, use_threads):
+    use_threads(n)
+    cls, params = CASES[case]
+    fb = Framebuffer(160, 100)
+    fb.clear(3)
+    assert digest(render(cls, params, fb=fb, base_dir=DEMOS, size=(160, 100), t=2.5)[1]) == GOLDEN[case]
+
+
+@pytest.mark.parametrize("shading", SHADINGS)
+def test_bench_scene_every_shading_identical(shading, use_threads):
+    sc = bench.scene(320, 200)
+    kw = sc.kwargs(shading)
+
+    def draw(fb):
+        from demokit.raster import draw_mesh
+
+        return draw_mesh(fb, sc.xyz, sc.tris, shading, sc.proj, **kw)
+
+    one = frame(draw, 1, (320, 200))
+    assert one[2] > 320 * 200, "the scene covers the screen about twice"
+    for n in COUNTS:
+        assert frame(draw, n, (320, 200)) == one, f"{n} threads"
+
+
+def test_ludwig_frame_identical(shared_data, use_threads):
+    """The real 1998 bust, textured Gouraud through the whole engine pipeline."""
+    from demokit import bench_llvmpipe
+
+    folder = shared_data / "pcu_199809"
+    if not (folder / "derived" / "LUDWIG.ASC").is_file():
+        pytest.skip(f"no derived/LUDWIG.ASC in {folder}")
+    renderer = bench_llvmpipe.ludwig_renderer(folder)
+
+    def draw(fb):
+        return renderer.render(fb, 20.0)
+
+    one = frame(draw, 1, (320, 240))
+    assert one[2] > 5000
+    for n in COUNTS:
+        assert frame(draw, n, (320, 240)) == one, f"{n} threads"
+
+
+coord = st.floats(-30.0, 90.0, allow_nan=False)
+
+
+@settings(max_examples=60, deadline=None, database=None)
+@given(st.data())
+def test_random_scenes_identical(data):
+    """Overlapping triangles of random depth across many band boundaries, every mode and flag."""
+    shading = data.draw(st.sampled_from(SHADINGS))
+    nv = data.draw(st.integers(3, 24))
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
+    xy = np.stack([rng.uniform(-10, 74, nv), rng.uniform(-10, 58, nv)], axis=1)
+    if data.draw(st.booleans()):
+        xy = np.round(xy * 2) / 2  # vertices and edges on pixel centres and band bounds
+    chosen = data.draw(st.lists(st.tuples(coord, coord), max_size=3))  # exact values: edges on row centres
+    xy[: len(chosen)] = np.array(chosen).reshape(-1, 2)
+    tris = rng.integers(0, nv, (data.draw(st.integers(1, 40)), 3))
+    levels = data.draw(st.integers(1, 64))
+    kw = dict(
+        color=rng.integers(0, 256, len(tris)).astype(np.uint8),
+        intensity=rng.uniform(-0.2, 1.2, nv),
+        uv=rng.uniform(-300, 600, (nv, 2)),
+        texture=rng.integers(0, 256, (256, 256)).astype(np.uint8),
+        shade_table=rng.integers(0, 256, (levels, 256)).astype(np.uint8),
+        env_uv=rng.uniform(0, 256, (nv, 2)),
+        env_map=rng.integers(0, levels, (256, 256)).astype(np.uint8),
+        normals=rng.normal(size=(nv, 3)),
+        phong=PhongLight((0.3, 0.4, -1.0), (0.1, 0.2, -1.0)),
+        ztest=data.draw(st.booleans()),
+        zwrite=data.draw(st.booleans()),
+        cull=data.draw(st.booleans()),
+        span=data.draw(st.sampled_from([1, 5, 16])),
+    )
+    if shading == "envmap":
+        del kw["uv"], kw["texture"]
+    inv_z = rng.uniform(0.01, 2.0, nv)
+
+    def draw(fb):
+        return draw_triangles(fb, xy, inv_z, tris, shading, **kw)
+
+    try:
+        one = frame(draw, 1, (64, 48))
+        for n in COUNTS:
+            assert frame(draw, n, (64, 48)) == one, f"{shading}, {n} threads"
+    finally:
+        threads._count = None
+
+
+def test_bands_cover_the_spanned_rows_once():
+    xy = np.array([[0.0, 13.2], [5.0, np.nan], [1.0, 40.7], [2.0, np.inf]])
+    bounds = _bounds(xy, 48, 6)
+    assert bounds[0] == 13 and bounds[-1] == 42 and bounds == sorted(bounds)  # non-finite vertices never draw
+    assert _bounds(np.array([[0.0, -5.0], [0.0, 20.0]]), 48, 3) == [0, 7, 14, 21]
+    assert _bounds(np.full((2, 2), np.nan), 48, 2) == [0, 0, 0]
+
+
+def test_pool_draws_every_band_exactly_once_and_sums():
+    seen, lock = [], threading.Lock()
+
+    def draw(rows):
+        with lock:
+            seen.append(rows)
+        return rows[1] - rows[0]
+
+    bounds = list(range(0, 100, 7)) + [100]
+    assert bands.run(draw, bounds, 3) == 100
+    assert sorted(seen) == list(zip(bounds[:-1], bounds[1:], strict=True))
+
+
+def test_pool_reraises_a_band_error():
+    def draw(rows):
+        if rows[0] == 10:
+            raise RuntimeError("band 10 failed")
+        return 1
+
+    with pytest.raises(RuntimeError, match="band 10 failed"):
+        bands.run(draw, [0, 10, 20, 30], 2)
+
+
+def test_thread_count_from_environment(monkeypatch):
+    monkeypatch.setattr(threads, "_count", None)
+    monkeypatch.setenv("DEMOKIT_THREADS", "3")
+    assert threads.count() == 3
+    monkeypatch.setenv("DEMOKIT_THREADS", "zero")
+    with pytest.raises(ValueError, match="DEMOKIT_THREADS 'zero': expected a whole number of threads from 1 to 256"):
+        threads.configure(None)
+    monkeypatch.delenv("DEMOKIT_THREADS")
+    assert threads.configure(None) >= 1
+
+
+@pytest.mark.parametrize("command", ["play", "render -o x.mp4", "scene x.asc", "bench"])
+def test_every_drawing_command_takes_threads(command, monkeypatch, capsys):
+    from demokit.cli import main
+
+    monkeypatch.setattr(threads, "_count", None)
+    with pytest.raises(SystemExit) as e:
+        main([*command.split(), "--threads", "0"])
+    assert e.value.code == 2
+    assert "--threads '0': expected a whole number of threads from 1 to 256" in capsys.readouterr().err
+
+
+def test_threads_option_and_variable_reach_the_rasterizer(monkeypatch, capsys):
+    from demokit.cli import main
+
+    monkeypatch.setattr(threads, "_count", None)
+    args = ["bench", "--size", "64x48", "--shading", "flat", "--runs", "1", "--json"]
+    assert main([*args, "--threads", "3"]) == 0 and threads.count() == 3
+    monkeypatch.setenv("DEMOKIT_THREADS", "5")
+    assert main(args) == 0 and threads.count() == 5
+    monkeypatch.setenv("DEMOKIT_THREADS", "many")
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as e:
+        main(args)
+    assert e.value.code == 2 and "DEMOKIT_THREADS 'many'" in capsys.readouterr().err
+
+
+def test_play_size_draws_frames_at_that_size_and_keeps_it_on_reload(tmp_path):
+    """``demokit play --size``: the player's framebuffer, so every effect, is that size."""
+    from test_player import write_script
+
+    from demokit.clock import FixedClock
+    from demokit.commands._options import at_size
+    from demokit.player import Player
+    from demokit.script import load_demo
+
+    path = write_script(tmp_path / "demo.yaml")
+    p = Player(
+        at_size(load_demo(path), (128, 72)),
+        clock_for=lambda d, t: FixedClock(30.0, t),
+        load=lambda path: at_size(load_demo(path), (128, 72)),
+        watch_interval=0,
+        log=lambda line: None,
+    )
+    p.step()
+    assert p.fb.pixels.shape == (72, 128)
+    assert p.reload() and p.fb.pixels.shape == (72, 128)
