@@ -211,3 +211,29 @@ def test_play_size_draws_frames_at_that_size_and_keeps_it_on_reload(tmp_path):
     p.step()
     assert p.fb.pixels.shape == (72, 128)
     assert p.reload() and p.fb.pixels.shape == (72, 128)
+
+
+def test_llvmpipe_comparison_draws_the_same_picture(shared_data):
+    """The benchmark is fair: llvmpipe covers the same pixels of the same LUDWIG frame."""
+    from demokit import bench_llvmpipe
+
+    folder = shared_data / "pcu_199809"
+    if not (folder / "derived" / "LUDWIG.ASC").is_file():
+        pytest.skip(f"no derived/LUDWIG.ASC in {folder}")
+    pytest.importorskip("moderngl", reason="moderngl not installed (pip install 'demokit[bench]')")
+    renderer = bench_llvmpipe.ludwig_renderer(folder)
+    try:
+        gl = bench_llvmpipe.LlvmpipeScene(renderer, 160, 120)
+    except Exception as e:  # no EGL or no Mesa driver on this machine
+        pytest.skip(f"no headless OpenGL through EGL: {e}")
+    try:
+        gl.draw(bench_llvmpipe.FRAME)
+        theirs = gl.picture().any(axis=2)
+    finally:
+        gl.release()
+    fb = Framebuffer(160, 120)
+    renderer.install_palette(fb)
+    renderer.render(fb, bench_llvmpipe.FRAME)
+    ours = fb.pixels != renderer.materials.background
+    assert 0.2 < ours.mean() < 0.8
+    assert (ours == theirs).mean() > 0.99
