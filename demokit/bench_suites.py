@@ -97,16 +97,22 @@ def demo(fps: float = 60.0) -> dict[str, float]:
     return out
 
 
-def player(window: tuple[int, int] = (640, 480), fps: float = 60.0) -> dict[str, float]:
+def player(
+    window: tuple[int, int] = (640, 480), fps: float = 60.0, size: tuple[int, int] | None = None
+) -> dict[str, float]:
     """One player iteration (files, keys, clock, draw, present) per frame of the default
     demo in a ``window``-sized window; ``holds_fps`` is 1 when the 99th percentile fits
-    in one frame period. Uses whatever SDL video driver is set (dummy: headless)."""
+    in one frame period. ``size`` draws the frames at that size (``play --size``; the
+    window is then that size too), and adds each part's (marker to marker) median and
+    99th percentile. Uses whatever SDL video driver is set (dummy: headless)."""
     driver = _video_driver()
     from demokit.clock import FixedClock
+    from demokit.commands._options import at_size
     from demokit.display import Display
     from demokit.player import Player
 
-    d = _default_demo()
+    d = at_size(_default_demo(), size)
+    window = size or window
     display = Display(d.width, d.height, d.pixel_aspect, fullscreen=False, window_size=window, title="demokit bench")
     try:
         p = Player(d, display=display, clock_for=lambda demo, t: FixedClock(fps, t), log=lambda line: None)
@@ -114,8 +120,9 @@ def player(window: tuple[int, int] = (640, 480), fps: float = 60.0) -> dict[str,
             p.clock.seek(float(t))
             p.step()
         p.clock.seek(0.0)
-        ms = []
+        ms, times = [], []
         while p.t < d.duration - 1.0 / fps:
+            times.append(p.t)
             t0 = time.perf_counter()
             p.step()
             ms.append((time.perf_counter() - t0) * 1000.0)
@@ -126,12 +133,28 @@ def player(window: tuple[int, int] = (640, 480), fps: float = 60.0) -> dict[str,
     out = {"frames": float(len(ms)), "window_w": float(window[0]), "window_h": float(window[1]), **_percentiles(ms)}
     out["holds_fps"] = float(out["ms_p99"] <= 1000.0 / fps)
     out["fps"] = fps
+    if size is not None:
+        out.update(_parts(d, np.asarray(times), np.asarray(ms)))
     return {**out, **driver}
 
 
-def run(suite: str) -> dict[str, float]:
-    """Run one suite by name (not ``raster``, which has its own table)."""
-    return {"timeline": timeline, "present": present, "video": video, "demo": demo, "player": player}[suite]()
+def _parts(demo, times: np.ndarray, ms: np.ndarray) -> dict[str, float]:
+    """Median and 99th percentile frame time of each part of the demo (from one marker to the next)."""
+    marks = sorted(demo.markers, key=lambda m: m[1]) + [("end", demo.duration)]
+    out = {}
+    for (name, start), (_, end) in zip(marks[:-1], marks[1:], strict=True):
+        part = ms[(times >= start) & (times < end)]
+        if len(part):
+            out[f"{name}_ms_median"] = float(np.median(part))
+            out[f"{name}_ms_p99"] = float(np.percentile(part, 99))
+    return out
+
+
+def run(suite: str, size: tuple[int, int] | None = None) -> dict[str, float]:
+    """Run one suite by name (not ``raster``, which has its own table); ``size`` is the player's."""
+    if suite == "player":
+        return player(size=size)
+    return {"timeline": timeline, "present": present, "video": video, "demo": demo}[suite]()
 
 
 def median_of(runs: list[dict[str, float]]) -> dict[str, float]:

@@ -9,6 +9,7 @@ then how long a fresh process needs to draw its first frame. Other suites:
   video     what mp4 output adds per 320x200 frame
   demo      the default demo: frames per second of effect time, 10 s to mp4
   player    one player iteration per frame of the default demo in a 640x480 window
+            (--size WxH: frames drawn at that size, as play --size, with each part's times)
   llvmpipe  LUDWIG (--assets: the PC Underground 9/98 folder) against Mesa llvmpipe, interleaved,
             at 640x480 and 1920x1080 (or --size); needs moderngl: pip install 'demokit[bench]'
 
@@ -19,6 +20,7 @@ examples:
   demokit bench --suite demo --suite player
   demokit bench --suite all --json
   demokit bench --threads 1 --size 640x480 --shading texture_gouraud
+  demokit bench --suite player --size 1280x720
   demokit bench --suite llvmpipe --assets /data/pcu_199809 --runs 21
 """
 
@@ -74,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     if "llvmpipe" in suites:
         rows += _llvmpipe(args.assets, [parse_size(s) for s in args.size] if args.size else None, args.runs, args.json)
     for name in (s for s in suites if s not in ("raster", "llvmpipe")):
-        result = {"suite": name, **bench_suites.run(name)}
+        result = {"suite": name, **bench_suites.run(name, sizes[0] if args.size else None)}
         rows.append(result)
         if not args.json:
             print(f"\n{name}: " + "  ".join(f"{k} {_fmt(v)}" for k, v in result.items() if k != "suite"), flush=True)
