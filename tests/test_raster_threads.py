@@ -10,10 +10,19 @@ from test_effects_3d import CASES, DEMOS, GOLDEN, digest, render
 
 from demokit import bench
 from demokit.framebuffer import Framebuffer
-from demokit.raster import SHADINGS, PhongLight, bands, draw_triangles, threads
-from demokit.raster.api import _bounds
+from demokit.raster import SHADINGS, PhongLight, api, bands, draw_triangles, threads
+from demokit.raster.api import _bounds, _rows_spanned
 
 COUNTS = (2, 3, 7)
+
+
+@pytest.fixture(autouse=True, scope="module")
+def bands_for_every_batch():
+    """Small test batches would be drawn on one thread; here every batch is split into bands."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(api, "MIN_TRIANGLES_THREADED", 0)
+        mp.setattr(api, "MIN_AREA_THREADED", 0)
+        yield
 
 
 @pytest.fixture
@@ -125,10 +134,12 @@ def test_random_scenes_identical(data):
 
 def test_bands_cover_the_spanned_rows_once():
     xy = np.array([[0.0, 13.2], [5.0, np.nan], [1.0, 40.7], [2.0, np.inf]])
-    bounds = _bounds(xy, 48, 6)
-    assert bounds[0] == 13 and bounds[-1] == 42 and bounds == sorted(bounds)  # non-finite vertices never draw
-    assert _bounds(np.array([[0.0, -5.0], [0.0, 20.0]]), 48, 3) == [0, 7, 14, 21]
-    assert _bounds(np.full((2, 2), np.nan), 48, 2) == [0, 0, 0]
+    assert _rows_spanned(xy, 48) == (13, 42)  # a triangle with a non-finite vertex never draws
+    assert _rows_spanned(np.array([[0.0, -5.0], [0.0, 20.0]]), 48) == (0, 21)
+    assert _rows_spanned(np.array([[0.0, -5.0], [0.0, 90.0]]), 48) == (0, 48)
+    assert _rows_spanned(np.full((2, 2), np.nan), 48) == (0, 0)
+    assert _bounds(0, 21, 3) == [0, 7, 14, 21]
+    assert _bounds(5, 6, 3) == [5, 5, 6, 6]
 
 
 def test_pool_draws_every_band_exactly_once_and_sums():

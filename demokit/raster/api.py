@@ -9,6 +9,7 @@ and make one numba call per batch.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -202,13 +203,28 @@ def _triangles(tris, n_verts: int) -> np.ndarray:
     return np.ascontiguousarray(arr, dtype=np.int64)
 
 
-def _bounds(xy: np.ndarray, height: int, n: int) -> list[int]:
-    """Bounds of ``n`` bands of equal height over the rows the vertices span (a model in
-    the middle of the screen is split, not the empty rows above and below it)."""
+#: Below both of these a batch is drawn on the calling thread: handing bands to other
+#: threads costs tens of microseconds, more than a few triangles on few rows take.
+MIN_TRIANGLES_THREADED = 256
+MIN_AREA_THREADED = 1 << 16
+
+
+def _rows_spanned(xy: np.ndarray, height: int) -> tuple[int, int]:
+    """The rows the finite vertices span (a triangle with any other vertex draws nothing):
+    bands split these, not the empty rows above and below a model."""
     y = xy[:, 1]
-    y = y[np.isfinite(y)]
-    lo = int(np.clip(np.floor(y.min()), 0, height)) if len(y) else 0
-    hi = int(np.clip(np.ceil(y.max()) + 1, lo, height)) if len(y) else 0
+    top, bottom = float(y.min()), float(y.max())  # NaN when any is NaN
+    if not (math.isfinite(top) and math.isfinite(bottom)):
+        y = y[np.isfinite(y)]
+        if not len(y):
+            return 0, 0
+        top, bottom = float(y.min()), float(y.max())
+    lo = min(max(math.floor(top), 0), height)
+    return lo, min(max(math.ceil(bottom) + 1, lo), height)
+
+
+def _bounds(lo: int, hi: int, n: int) -> list[int]:
+    """Bounds of ``n`` bands of equal height over rows ``lo..hi``."""
     return [int(b) for b in np.linspace(lo, hi, n + 1).round()]
 
 
@@ -234,11 +250,12 @@ def _raster(fb, xy, inv_z, tris, b: _Batch, ztest, zwrite, cull, span) -> int:
         bool(cull),
         int(span),
     )
+    height, width = pixels.shape
     n = threads.count()
-    if n == 1:
-        return int(b.kernel(*args, (0, pixels.shape[0])))
-    bounds = _bounds(xy, pixels.shape[0], n * bands.BANDS_PER_THREAD)
-    return bands.run(lambda rows: int(b.kernel(*args, rows)), bounds, n)
+    lo, hi = _rows_spanned(xy, height) if n > 1 else (0, height)
+    if n == 1 or (len(tris) < MIN_TRIANGLES_THREADED and (hi - lo) * width < MIN_AREA_THREADED):
+        return int(b.kernel(*args, (lo, hi)))
+    return bands.run(lambda rows: int(b.kernel(*args, rows)), _bounds(lo, hi, n * bands.BANDS_PER_THREAD), n)
 
 
 @lru_cache(maxsize=32)
