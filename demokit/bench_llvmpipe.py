@@ -156,7 +156,7 @@ class LlvmpipeScene:
 def _demokit_threads() -> int:
     from demokit.raster import threads
 
-    return threads.count()
+    return threads.now()
 
 
 def run(folder: Path, sizes=SIZES, runs: int = 15, frame: float = FRAME) -> list[dict]:

@@ -248,3 +248,22 @@ def test_llvmpipe_comparison_draws_the_same_picture(shared_data):
     ours = fb.pixels != renderer.materials.background
     assert 0.2 < ours.mean() < 0.8
     assert (ours == theirs).mean() > 0.99
+
+
+def test_automatic_mode_draws_on_one_thread_while_every_core_is_busy(monkeypatch):
+    monkeypatch.setattr(threads, "_count", None)
+    monkeypatch.delenv("DEMOKIT_THREADS", raising=False)
+    monkeypatch.setattr(threads, "cores", lambda: 4)
+    monkeypatch.setattr(threads, "_checked", -threads.LOAD_CHECK)
+    load = [6.5]
+    monkeypatch.setattr(threads.os, "getloadavg", lambda: (load[0], 0.0, 0.0))
+    assert threads.count() == 4 and threads.now() == 1
+    load[0] = 1.0
+    monkeypatch.setattr(threads, "_checked", -threads.LOAD_CHECK)
+    assert threads.now() == 4
+    load[0] = 9.0
+    threads.configure(3)  # asked for: used whatever the load
+    assert threads.now() == 3
+    monkeypatch.setenv("DEMOKIT_THREADS", "2")
+    threads.configure(None)
+    assert threads.now() == 2

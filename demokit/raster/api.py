@@ -251,7 +251,7 @@ def _raster(fb, xy, inv_z, tris, b: _Batch, ztest, zwrite, cull, span) -> int:
         int(span),
     )
     height, width = pixels.shape
-    n = threads.count()
+    n = threads.now()
     lo, hi = _rows_spanned(xy, height) if n > 1 else (0, height)
     if n == 1 or (len(tris) < MIN_TRIANGLES_THREADED and (hi - lo) * width < MIN_AREA_THREADED):
         return int(b.kernel(*args, (lo, hi)))

@@ -1,21 +1,28 @@
 """How many threads the rasterizer draws one batch with: one setting for the whole process.
 
-The default is every core, or ``DEMOKIT_THREADS`` when set; ``--threads N`` on the commands
-calls :func:`configure`. N is the number of screen bands a batch is split into; they run on
-numba's thread pool, which has ``NUMBA_NUM_THREADS`` threads (default: the core count), so
-on a machine with fewer cores than N some threads draw several bands. The picture is the
-same for every N (see :func:`demokit.raster.batch.compiled`).
+``--threads N`` on the commands, or ``DEMOKIT_THREADS=N``, asks for N threads (see
+:mod:`.bands`); the picture is the same for every N. Without either, every core is used
+while the machine has cores to spare: when the load average exceeds the core count, other
+processes already keep every core busy, a helper thread then waits milliseconds for its
+turn and a frame on one thread is faster (4 times, measured at a load of 11 on 2 cores),
+so batches are drawn on the calling thread until the load drops (checked once a second).
 """
 
 from __future__ import annotations
 
 import os
+import time
 
 ENV = "DEMOKIT_THREADS"
 #: Largest thread count accepted (more bands than this only adds overhead).
 LIMIT = 256
+#: Seconds between looks at the load average in the default (automatic) mode.
+LOAD_CHECK = 1.0
 
 _count: int | None = None
+_automatic = True
+_busy = False
+_checked = -LOAD_CHECK
 
 
 def parse(text: str, source: str) -> int:
@@ -26,21 +33,35 @@ def parse(text: str, source: str) -> int:
     return int(value)
 
 
-def default() -> int:
-    """``DEMOKIT_THREADS`` when set, else every core this process may run on."""
-    text = os.environ.get(ENV)
-    if text is not None and text.strip():
-        return parse(text, ENV)
+def cores() -> int:
+    """The cores this process may run on."""
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 def configure(n: int | None) -> int:
-    """Draw with ``n`` threads from now on (None: :func:`default`); returns the count set."""
-    global _count
-    _count = default() if n is None else parse(str(n), "threads")
+    """Draw with ``n`` threads from now on; None: ``DEMOKIT_THREADS`` when set, else every
+    core (automatic mode). Returns the count set; ValueError for a bad count or variable."""
+    global _count, _automatic
+    text = os.environ.get(ENV, "").strip() if n is None else str(n)
+    _count = parse(text, ENV if n is None else "threads") if text else cores()
+    _automatic = not text
     return _count
 
 
 def count() -> int:
-    """The thread count batches are drawn with (configured on first use)."""
+    """The thread count set (configured on first use)."""
     return _count if _count is not None else configure(None)
+
+
+def now() -> int:
+    """The threads to draw the next batch with: :func:`count`, or 1 in automatic mode while
+    the load average says every core is already busy."""
+    global _busy, _checked
+    n = count()
+    if not _automatic or n == 1:
+        return n
+    t = time.monotonic()
+    if t - _checked >= LOAD_CHECK:
+        _checked = t
+        _busy = hasattr(os, "getloadavg") and os.getloadavg()[0] > n
+    return 1 if _busy else n
