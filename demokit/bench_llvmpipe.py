@@ -7,7 +7,7 @@ software OpenGL driver people compare with) draws the same mesh from the same ca
 pose with a vertex shader doing the transform and a Gouraud headlight, a fragment shader
 sampling the texture (nearest) times the intensity, a depth test and back-face culling,
 into an RGBA framebuffer; its frame ends at ``glFinish``. Its thread count is
-``LP_NUM_THREADS``, set to demokit's thread count unless already set. moderngl drives it
+``LP_NUM_THREADS``, every core unless already set (demokit's is ``--threads``). moderngl drives it
 headless through EGL (``pip install 'demokit[bench]'``).
 """
 
@@ -96,8 +96,9 @@ class LlvmpipeScene:
 
     def __init__(self, renderer, width: int, height: int) -> None:
         from demokit.framebuffer import Framebuffer
+        from demokit.raster import threads
 
-        os.environ.setdefault("LP_NUM_THREADS", str(_demokit_threads()))
+        os.environ.setdefault("LP_NUM_THREADS", str(threads.cores()))
         import moderngl
 
         self.ctx = moderngl.create_standalone_context(backend="egl")  # type: ignore[arg-type]

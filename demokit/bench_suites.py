@@ -104,7 +104,9 @@ def player(
     demo in a ``window``-sized window; ``holds_fps`` is 1 when the 99th percentile fits
     in one frame period. ``size`` draws the frames at that size (``play --size``; the
     window is then that size too), and adds each part's (marker to marker) median and
-    99th percentile. Uses whatever SDL video driver is set (dummy: headless)."""
+    99th percentile, wall and CPU time (all threads of the process: on a machine busy with
+    other work, what the frames cost rather than how long they waited). Uses whatever SDL
+    video driver is set (dummy: headless)."""
     driver = _video_driver()
     from demokit.clock import FixedClock
     from demokit.commands._options import at_size
@@ -120,12 +122,13 @@ def player(
             p.clock.seek(float(t))
             p.step()
         p.clock.seek(0.0)
-        ms, times = [], []
+        ms, cpu, times = [], [], []
         while p.t < d.duration - 1.0 / fps:
             times.append(p.t)
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             p.step()
             ms.append((time.perf_counter() - t0) * 1000.0)
+            cpu.append((time.process_time() - c0) * 1000.0)
             p.clock.tick()
         p.close()
     finally:
@@ -133,20 +136,22 @@ def player(
     out = {"frames": float(len(ms)), "window_w": float(window[0]), "window_h": float(window[1]), **_percentiles(ms)}
     out["holds_fps"] = float(out["ms_p99"] <= 1000.0 / fps)
     out["fps"] = fps
+    out["cpu_ms_median"] = float(np.median(cpu))
     if size is not None:
-        out.update(_parts(d, np.asarray(times), np.asarray(ms)))
+        out.update(_parts(d, np.asarray(times), np.asarray(ms), "ms"))
+        out.update(_parts(d, np.asarray(times), np.asarray(cpu), "cpu_ms"))
     return {**out, **driver}
 
 
-def _parts(demo, times: np.ndarray, ms: np.ndarray) -> dict[str, float]:
+def _parts(demo, times: np.ndarray, ms: np.ndarray, unit: str) -> dict[str, float]:
     """Median and 99th percentile frame time of each part of the demo (from one marker to the next)."""
     marks = sorted(demo.markers, key=lambda m: m[1]) + [("end", demo.duration)]
     out = {}
     for (name, start), (_, end) in zip(marks[:-1], marks[1:], strict=True):
         part = ms[(times >= start) & (times < end)]
         if len(part):
-            out[f"{name}_ms_median"] = float(np.median(part))
-            out[f"{name}_ms_p99"] = float(np.percentile(part, 99))
+            out[f"{name}_{unit}_median"] = float(np.median(part))
+            out[f"{name}_{unit}_p99"] = float(np.percentile(part, 99))
     return out
 
 
