@@ -56,7 +56,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="append",
         choices=[*bench_suites.SUITES, "all", "llvmpipe"],
         metavar="NAME",
-        help=f"what to time (repeatable): {', '.join(bench_suites.SUITES)} or all (default: raster); llvmpipe",
+        help=f"what to time (repeatable): {', '.join(bench_suites.SUITES)}, all of those, or llvmpipe (default: raster)",
     )
     parser.add_argument(
         "--assets", type=Path, metavar="DIR", help="folder with LUDWIG.ASC/.VUE, TEXTURE.BMP (llvmpipe)"
