@@ -255,10 +255,10 @@ def test_automatic_mode_draws_on_one_thread_while_every_core_is_busy(monkeypatch
     monkeypatch.delenv("DEMOKIT_THREADS", raising=False)
     monkeypatch.setattr(threads, "cores", lambda: 4)
     monkeypatch.setattr(threads, "_checked", -threads.LOAD_CHECK)
-    load = [6.5]
+    load = [6.5]  # over 1.5 x 4 cores
     monkeypatch.setattr(threads.os, "getloadavg", lambda: (load[0], 0.0, 0.0))
     assert threads.count() == 4 and threads.now() == 1
-    load[0] = 1.0
+    load[0] = 5.5  # our own 4 threads and an encoder
     monkeypatch.setattr(threads, "_checked", -threads.LOAD_CHECK)
     assert threads.now() == 4
     load[0] = 9.0

@@ -2,10 +2,11 @@
 
 ``--threads N`` on the commands, or ``DEMOKIT_THREADS=N``, asks for N threads (see
 :mod:`.bands`); the picture is the same for every N. Without either, every core is used
-while the machine has cores to spare: when the load average exceeds the core count, other
-processes already keep every core busy, a helper thread then waits milliseconds for its
-turn and a frame on one thread is faster (4 times, measured at a load of 11 on 2 cores),
-so batches are drawn on the calling thread until the load drops (checked once a second).
+while the machine has cores to spare. When the load average exceeds ``BUSY`` times the
+thread count (our own threads count in it too, and an encoder beside them), other processes
+keep every core busy, a helper thread then waits milliseconds for its turn and a frame on
+one thread is faster (4 times, measured at a load of 11 on 2 cores), so batches are drawn
+on the calling thread until the load drops (checked once a second).
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ ENV = "DEMOKIT_THREADS"
 LIMIT = 256
 #: Seconds between looks at the load average in the default (automatic) mode.
 LOAD_CHECK = 1.0
+#: Load average per thread above which the automatic mode draws on one thread.
+BUSY = 1.5
 
 _count: int | None = None
 _automatic = True
@@ -55,7 +58,7 @@ def count() -> int:
 
 def now() -> int:
     """The threads to draw the next batch with: :func:`count`, or 1 in automatic mode while
-    the load average says every core is already busy."""
+    the load average says other work keeps every core busy."""
     global _busy, _checked
     n = count()
     if not _automatic or n == 1:
@@ -63,5 +66,5 @@ def now() -> int:
     t = time.monotonic()
     if t - _checked >= LOAD_CHECK:
         _checked = t
-        _busy = hasattr(os, "getloadavg") and os.getloadavg()[0] > n
+        _busy = hasattr(os, "getloadavg") and os.getloadavg()[0] > BUSY * n
     return 1 if _busy else n
