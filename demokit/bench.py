@@ -18,7 +18,7 @@ import numpy as np
 
 from demokit import palette as pal
 from demokit.framebuffer import Framebuffer
-from demokit.raster import SHADINGS, PhongLight, Projection, draw_mesh
+from demokit.raster import SHADINGS, PhongLight, Projection, draw_mesh, threads
 from demokit.shading import shade_table
 
 SIZES = ((320, 200), (640, 480), (1920, 1080))
@@ -90,7 +90,7 @@ def scene(width: int, height: int) -> Scene:
     parts = [_sheet(50, 25, depth, half_w, half_h, phase) for depth, phase in ((4.0, 0.0), (2.5, 1.3))]
     offsets = np.cumsum([0] + [len(p[0]) for p in parts[:-1]])
     xyz = np.concatenate([p[0] for p in parts])
-    tris = np.concatenate([p[1] + o for p, o in zip(parts, offsets)]).astype(np.int32)
+    tris = np.concatenate([p[1] + o for p, o in zip(parts, offsets, strict=True)]).astype(np.int32)
     normals = np.concatenate([p[2] for p in parts])
     light = np.array([0.4, 0.5, -1.0]) / np.linalg.norm([0.4, 0.5, -1.0])
     half = light + np.array([0.0, 0.0, -1.0])
@@ -133,6 +133,7 @@ def measure(sc: Scene, shading: str, runs: int) -> dict:
         "ns_per_pixel": round(ms * 1e6 / max(pixels, 1), 3),
         "first_call_ms": round(first * 1e3, 2),
         "runs": runs,
+        "threads": threads.now(),
     }
 
 

@@ -12,7 +12,9 @@ KEYS = {"scene", "size", "shading", "triangles", "pixels", "ms_median", "ns_per_
 
 
 def test_json_lists_one_object_per_size_and_shading(capsys):
-    code = cli.main(["bench", "--json", "--size", "64x40", "48x32", "--shading", "flat", "phong", "--runs", "1"])
+    code = cli.main(
+        ["bench", "--json", "--size", "64x40", "48x32", "--shading", "flat", "phong", "--runs", "1", "--threads", "3"]
+    )
     assert code == 0
     rows = json.loads(capsys.readouterr().out)
     assert [(r["size"], r["shading"]) for r in rows] == [
@@ -25,6 +27,7 @@ def test_json_lists_one_object_per_size_and_shading(capsys):
         assert KEYS <= set(r)
         assert r["scene"] == bench.SCENE and r["triangles"] == 5000
         assert r["pixels"] > 0 and r["ms_median"] > 0 and r["ns_per_pixel"] > 0
+        assert r["threads"] == 3
 
 
 def test_table_has_a_row_per_case_and_the_startup_line(capsys, monkeypatch):

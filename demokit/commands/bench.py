@@ -33,7 +33,7 @@ from pathlib import Path
 from demokit import bench, bench_llvmpipe, bench_suites
 from demokit.commands._options import add_threads, parse_size
 from demokit.errors import UsageError
-from demokit.raster import SHADINGS
+from demokit.raster import SHADINGS, threads
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -104,6 +104,7 @@ def _raster(sizes, shadings, runs: int, quiet: bool) -> list[dict]:
                 flush=True,
             )
     if not quiet:
+        print(f"\nthreads: {threads.now()} (choose with --threads N or ${threads.ENV})")
         one, _ = bench.startup([shadings[0]])
         every, inner = bench.startup(shadings)
         print(
