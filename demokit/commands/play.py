@@ -22,6 +22,9 @@ from typing import TYPE_CHECKING
 
 from demokit import scriptargs
 
+from demokit.commands._options import add_threads, at_size
+from demokit.commands.render import _size
+
 if TYPE_CHECKING:
     from demokit.script import Demo
     from demokit.sync.session import Session
@@ -35,9 +38,13 @@ def _scale(text: str) -> int:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     scriptargs.add_arguments(parser)
+    add_threads(parser)
     parser.add_argument("--window", action="store_true", help="play in a window instead of fullscreen")
     parser.add_argument(
         "--scale", type=_scale, help="screen pixels per framebuffer pixel (default: the largest that fits)"
+    )
+    parser.add_argument(
+        "--size", type=_size, help="draw the frames at WIDTHxHEIGHT, not scaled up (default: the script's)"
     )
     parser.add_argument("--start", help="start time: script notation (12.5, 16b, 4:0, 128r) or a marker's name")
     parser.add_argument(
@@ -54,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
     from demokit.player import play
     from demokit.script import load_demo
 
-    demo = scriptargs.load(args)
+    demo = at_size(scriptargs.load(args), args.size)
     session = _rocket_session(args.rocket)
     if session is not None:
         demo = session.bind(demo)
@@ -67,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
             fullscreen=not args.window,
             scale=args.scale,
             start=start,
-            load=lambda path: _bound(session, load_demo(path, assets=args.assets)),
+            load=lambda path: _bound(session, at_size(load_demo(path, assets=args.assets), args.size)),
             sync=session,
         )
     except NoDisplayError as e:

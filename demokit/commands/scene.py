@@ -22,12 +22,13 @@ from pathlib import Path
 
 from demokit import palette as pal
 from demokit import pngio
-from demokit.commands._options import parse_size
+from demokit.commands._options import add_threads, parse_size
 from demokit.errors import InputError, UsageError
 from demokit.formats.model import MAX_FOV, MIN_FOV
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    add_threads(p)
     p.add_argument("file", type=Path, help="scene: .asc, .gltf, .glb or .obj (or a .3d mesh)")
     p.add_argument("--vue", type=Path, help="animation to play on the scene: a .vue file, or a key file (.keys)")
     p.add_argument(

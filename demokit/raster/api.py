@@ -9,12 +9,13 @@ and make one numba call per batch.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
-from demokit.raster import batch, clip
+from demokit.raster import bands, batch, clip, threads
 from demokit.raster.batch import SPEC_STEPS
 
 SHADINGS = ("flat", "gouraud", "texture_affine", "texture_persp", "texture_gouraud", "envmap", "phong_env", "phong")
@@ -107,7 +108,9 @@ class _Batch:
 def _array(value, name: str, dtype, shape: tuple) -> np.ndarray:
     """``value`` as a C-contiguous writeable array of ``dtype``; ``None`` in ``shape`` is free."""
     arr = np.asarray(value)
-    if arr.ndim != len(shape) or any(want is not None and got != want for got, want in zip(arr.shape, shape)):
+    if arr.ndim != len(shape) or any(
+        want is not None and got != want for got, want in zip(arr.shape, shape, strict=True)
+    ):
         want = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
         raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
     if dtype == np.uint8 and arr.dtype != np.uint8:
@@ -206,30 +209,59 @@ def _triangles(tris, n_verts: int) -> np.ndarray:
     return np.ascontiguousarray(arr, dtype=np.int64)
 
 
+#: Below both of these a batch is drawn on the calling thread: handing bands to other
+#: threads costs tens of microseconds, more than a few triangles on few rows take.
+MIN_TRIANGLES_THREADED = 256
+MIN_AREA_THREADED = 1 << 16
+
+
+def _rows_spanned(xy: np.ndarray, height: int) -> tuple[int, int]:
+    """The rows the finite vertices span (a triangle with any other vertex draws nothing):
+    bands split these, not the empty rows above and below a model."""
+    y = xy[:, 1]
+    top, bottom = float(y.min()), float(y.max())  # NaN when any is NaN
+    if not (math.isfinite(top) and math.isfinite(bottom)):
+        y = y[np.isfinite(y)]
+        if not len(y):
+            return 0, 0
+        top, bottom = float(y.min()), float(y.max())
+    lo = min(max(math.floor(top), 0), height)
+    return lo, min(max(math.ceil(bottom) + 1, lo), height)
+
+
+def _bounds(lo: int, hi: int, n: int) -> list[int]:
+    """Bounds of ``n`` bands of equal height over rows ``lo..hi``."""
+    return [int(b) for b in np.linspace(lo, hi, n + 1).round()]
+
+
 def _raster(fb, xy, inv_z, tris, b: _Batch, ztest, zwrite, cull, span) -> int:
     if not (isinstance(span, (int, np.integer)) and 1 <= span <= MAX_SPAN):
         raise ValueError(f"span must be a whole number of pixels from 1 to {MAX_SPAN}, got {span!r}")
     pixels, zbuf = _target(fb)
-    return int(
-        b.kernel(
-            pixels,
-            zbuf,
-            xy,
-            inv_z,
-            tris,
-            b.colors,
-            b.attr,
-            b.tex,
-            b.env,
-            b.table,
-            b.light,
-            b.spec,
-            bool(ztest),
-            bool(zwrite),
-            bool(cull),
-            int(span),
-        )
+    args = (
+        pixels,
+        zbuf,
+        xy,
+        inv_z,
+        tris,
+        b.colors,
+        b.attr,
+        b.tex,
+        b.env,
+        b.table,
+        b.light,
+        b.spec,
+        bool(ztest),
+        bool(zwrite),
+        bool(cull),
+        int(span),
     )
+    height, width = pixels.shape
+    n = threads.now()
+    lo, hi = _rows_spanned(xy, height) if n > 1 else (0, height)
+    if n == 1 or (len(tris) < MIN_TRIANGLES_THREADED and (hi - lo) * width < MIN_AREA_THREADED):
+        return int(b.kernel(*args, (lo, hi)))
+    return bands.run(lambda rows: int(b.kernel(*args, rows)), _bounds(lo, hi, n * bands.BANDS_PER_THREAD), n)
 
 
 @lru_cache(maxsize=32)
