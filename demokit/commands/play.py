@@ -21,7 +21,6 @@ import sys
 from typing import TYPE_CHECKING
 
 from demokit import scriptargs
-
 from demokit.commands._options import add_threads, at_size
 from demokit.commands.render import _size
 
