@@ -7,8 +7,34 @@ that come with the script (its music) are still found beside it.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from contextvars import ContextVar
+from dataclasses import dataclass
 from pathlib import Path
+
+
+@dataclass(frozen=True)
+class Lookup:
+    """One resolved name: as written, the folder it was found in (None: absolute), the result."""
+
+    name: str
+    folder: Path | None
+    path: Path
+
+
+_recorders: ContextVar[tuple[list[Lookup], ...]] = ContextVar("asset_recorders", default=())
+
+
+@contextmanager
+def recording() -> Iterator[list[Lookup]]:
+    """Collect every :func:`resolve` made in the block, so ``demokit pack`` ships exactly those files."""
+    found: list[Lookup] = []
+    token = _recorders.set((*_recorders.get(), found))
+    try:
+        yield found
+    finally:
+        _recorders.reset(token)
 
 
 def resolve(name: str | Path, folders: Sequence[Path]) -> Path:
@@ -19,9 +45,15 @@ def resolve(name: str | Path, folders: Sequence[Path]) -> Path:
     """
     p = Path(name).expanduser()
     if p.is_absolute() or not folders:
-        return p
+        return _record(name, None, p)
     for folder in folders:
         candidate = folder / p
         if candidate.exists():
-            return candidate
-    return folders[-1] / p
+            return _record(name, folder, candidate)
+    return _record(name, folders[-1], folders[-1] / p)
+
+
+def _record(name: str | Path, folder: Path | None, path: Path) -> Path:
+    for found in _recorders.get():
+        found.append(Lookup(str(name), folder, path))
+    return path

@@ -1,7 +1,8 @@
 """The SCRIPT and ``--assets`` arguments that play, render and check share.
 
-SCRIPT may be a file, the name of a bundled demo (``default``, ``classic1998``), or left
-out for the bundled default demo; ``--assets DIR`` names folders searched for the
+SCRIPT may be a file, a packed demo (``.zip`` from ``demokit pack``, checked and unpacked
+into a private temporary folder), the name of a bundled demo (``default``, ``classic1998``),
+or left out for the bundled default demo; ``--assets DIR`` names folders searched for the
 script's relative file names before its own folder.
 """
 
@@ -24,7 +25,11 @@ def bundled() -> dict[str, Path]:
 
 
 def script_path(script: str | None) -> Path:
-    """The file to load for a SCRIPT argument (a path, a bundled demo's name, or None)."""
+    """The file to load for a SCRIPT argument (a path, a packed demo, a bundled demo's name, or None)."""
+    if script is not None and Path(script).suffix.lower() == ".zip":
+        from demokit.pack import open_archive
+
+        return open_archive(Path(script))
     if script is not None and (Path(script).exists() or Path(script).suffix):
         return Path(script)
     name = script or DEFAULT
@@ -38,7 +43,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "script",
         nargs="?",
-        help="demo script (YAML), or a bundled demo's name (default, classic1998); default: the default demo",
+        help="demo script (YAML), a packed demo (.zip), or a bundled demo's name (default, classic1998); default: the default demo",
     )
     parser.add_argument(
         "--assets",
