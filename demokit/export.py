@@ -1,15 +1,16 @@
-"""Write a demo's frames at a fixed rate: a folder of numbered 8-bit PNGs, or a video.
+"""Write a demo's frames at a fixed rate: one PNG, a folder of numbered 8-bit PNGs, or a video.
 
 The only module that runs ffmpeg (the binary bundled with imageio-ffmpeg): raw RGB frames
 go down a pipe, the music is muxed in from the render's start. Frame k is drawn at
 ``start + k / fps`` by the same ``Runner.render`` the player uses, so a render is
-reproducible and equals what the player shows at that time. ``--size`` scales the
-palette indices nearest-neighbour before the palette lookup: pixels stay crisp.
+reproducible and equals what the player shows at that time; frames drawn by worker
+processes (:mod:`demokit.farm`) are the same frames. ``--size`` scales the palette
+indices nearest-neighbour before the palette lookup: pixels stay crisp.
 
-Outputs never replace an input: an output that is the script or one of its assets is
-refused, and a folder is written only if it is new, empty, or holds nothing but frames
-of an earlier render (those are replaced, so the folder holds exactly this render).
-A video is written to a temporary file beside the target and renamed when complete.
+Outputs never replace an input, and replace an existing output only with ``force``.
+Nothing is half-written: a video goes to a temporary file beside the target, a folder
+of frames to a temporary folder beside it, and either is renamed into place only when
+complete, so a failure keeps the old output as it was.
 """
 
 from __future__ import annotations
@@ -17,18 +18,19 @@ from __future__ import annotations
 import math
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Generator, Iterator
+from contextlib import closing, contextmanager
 from pathlib import Path
 from typing import IO, Protocol
 
 import numpy as np
 
 from demokit import atomic, pngio
-from demokit.clock import FixedClock
 from demokit.errors import InputError, UsageError
 from demokit.framebuffer import Framebuffer
 
@@ -44,6 +46,8 @@ VIDEO_FORMATS: dict[str, tuple[list[str], list[str]]] = {
         ["-c:a", "libopus", "-b:a", "160k"],
     ),
 }
+#: An -o with this suffix is one picture, not a folder.
+IMAGE_SUFFIX = ".png"
 FRAME_NAME = "frame_{:06d}.png"
 FRAME_PATTERN = re.compile(r"^frame_\d{6}\.png$")
 
@@ -69,46 +73,69 @@ def scale_nearest(pixels: np.ndarray, width: int, height: int) -> np.ndarray:
     return pixels[rows[:, None], cols[None, :]]
 
 
-def check_output(out: Path, inputs: list[Path]) -> None:
+def check_output(out: Path, inputs: list[Path], force: bool = False) -> None:
     """UsageError unless writing ``out`` is safe (see the module docstring)."""
-    for p in inputs:
-        if atomic.same_file(out, p):
-            raise UsageError(f"-o {out}: that is an input of the demo ({p}); choose another output")
-    if out.suffix.lower() in VIDEO_FORMATS:
+    suffix = out.suffix.lower()
+    if suffix in VIDEO_FORMATS or suffix == IMAGE_SUFFIX:
         if out.is_dir():
-            raise UsageError(f"-o {out}: is a folder; a video needs a file name")
+            raise UsageError(
+                f"-o {out}: is a folder; a {'picture' if suffix == IMAGE_SUFFIX else 'video'} needs a file name"
+            )
+        atomic.refuse_unsafe(out, inputs, force)
         return
+    atomic.refuse_unsafe(out, inputs, force=True)
     if out.exists() and not out.is_dir():
         raise UsageError(
-            f"-o {out}: is a file; use a folder name for PNG frames or a {'/'.join(VIDEO_FORMATS)} name for video"
+            f"-o {out}: is a file; use a folder name for PNG frames, a {IMAGE_SUFFIX} name for one picture "
+            f"or a {'/'.join(VIDEO_FORMATS)} name for video"
         )
-    if out.is_dir():
+    if out.is_dir() and any(out.iterdir()):
         foreign = [p.name for p in out.iterdir() if not (FRAME_PATTERN.match(p.name) and p.is_file())]
         if foreign or any(atomic.same_file(p, q) for p in out.iterdir() for q in inputs):
             raise UsageError(
                 f"-o {out}: folder is not empty and not an earlier render ({', '.join(sorted(foreign)[:3]) or 'holds an input'}); choose an empty or new folder"
             )
+        if not force:
+            raise UsageError(f"-o {out}: holds the frames of an earlier render; add --force to replace them")
 
 
 class PngFolder:
-    """Numbered 8-bit palette PNGs (``frame_000000.png`` …) in a folder."""
+    """Numbered 8-bit palette PNGs (``frame_000000.png`` …), filled in a folder beside the
+    target and swapped in by :meth:`close`, so a failure part-way keeps an earlier render."""
 
     def __init__(self, folder: Path) -> None:
-        folder.mkdir(parents=True, exist_ok=True)
-        for old in folder.iterdir():
-            if FRAME_PATTERN.match(old.name):
-                old.unlink()
         self.folder, self.index = folder, 0
+        self.tmp = atomic.folder_beside(folder)
 
     def write(self, pixels: np.ndarray, palette: np.ndarray) -> None:
-        pngio.write_indexed(self.folder / FRAME_NAME.format(self.index), pixels, palette)
+        (self.tmp / FRAME_NAME.format(self.index)).write_bytes(pngio.encode_indexed(pixels, palette))
         self.index += 1
 
     def close(self) -> None:
-        """Every frame is already complete on disk."""
+        atomic.swap_folder(self.tmp, self.folder)
 
     def abort(self) -> None:
-        """Frames written so far stay (each one is complete)."""
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+
+class PngFile:
+    """One 8-bit palette PNG, written (atomically) by :meth:`close`."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.data: bytes | None = None
+
+    def write(self, pixels: np.ndarray, palette: np.ndarray) -> None:
+        if self.data is not None:
+            raise ValueError(f"{self.path} is one picture; a second frame has no place in it")
+        self.data = pngio.encode_indexed(pixels, palette)
+
+    def close(self) -> None:
+        if self.data is not None:
+            atomic.write_bytes(self.path, self.data)
+
+    def abort(self) -> None:
+        """Nothing is on disk before :meth:`close`."""
 
 
 def ffmpeg_exe() -> str:
@@ -172,8 +199,14 @@ class VideoFile:
         if duration is not None:
             cmd += ["-t", f"{duration:.6f}"]
         self._log: IO[bytes] = tempfile.TemporaryFile()
+        # A session of its own: a hang-up or Ctrl+C reaches only demokit, which then stops
+        # ffmpeg and removes the temporary file (see abort).
         self._proc = subprocess.Popen(
-            cmd + [str(self.tmp)], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self._log
+            cmd + [str(self.tmp)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.DEVNULL,
+            stderr=self._log,
+            start_new_session=True,
         )
         _widen_pipe(self._proc.stdin)
 
@@ -211,22 +244,40 @@ class VideoFile:
 def open_output(
     out: Path, width: int, height: int, fps: float, music: Path | None, start: float, duration: float
 ) -> FrameWriter:
-    """A video writer for a video suffix, a PNG folder for anything else."""
+    """A video writer for a video suffix, one PNG for ``.png``, a PNG folder for anything else."""
     if out.suffix.lower() in VIDEO_FORMATS:
         return VideoFile(out, width, height, fps, music, start, duration)
+    if out.suffix.lower() == IMAGE_SUFFIX:
+        return PngFile(out)
     return PngFolder(out)
 
 
+@contextmanager
+def writing(out: Path) -> Iterator[None]:
+    """Report a failing write to ``out`` (no folder, read-only, disk full) as one InputError."""
+    try:
+        yield
+    except OSError as e:
+        raise atomic.write_error(e, out) from None
+
+
 class Progress:
-    """``42% |########        | 252/600  58.1 fps  ETA 0:06`` on a terminal; silent otherwise."""
+    """``42% |########        | 252/600  58.1 fps  ETA 0:06`` redrawn on a terminal; elsewhere
+    (a log, CI) the same line once every ``every`` seconds, so long renders show they live."""
 
     def __init__(
-        self, total: int, stream: IO[str] = sys.stderr, now: Callable[[], float] = time.monotonic, width: int = 30
+        self,
+        total: int,
+        stream: IO[str] = sys.stderr,
+        now: Callable[[], float] = time.monotonic,
+        width: int = 30,
+        every: float = 10.0,
     ) -> None:
         self.total, self.stream, self.now, self.width = total, stream, now, width
-        self.enabled = stream.isatty()
+        self.tty = stream.isatty()
+        self.every = 0.1 if self.tty else every
         self._t0 = now()
-        self._shown = -1.0
+        self._shown = self._t0
 
     def line(self, done: int) -> str:
         elapsed = self.now() - self._t0
@@ -238,15 +289,31 @@ class Progress:
         return f"{frac:4.0%} |{bar:<{self.width}}| {done}/{self.total}  {rate:5.1f} fps  ETA {m}:{s:02d}"
 
     def update(self, done: int) -> None:
-        if self.enabled and (done == self.total or self.now() - self._shown >= 0.1):
+        if (self.tty and done == self.total) or self.now() - self._shown >= self.every:
             self._shown = self.now()
-            self.stream.write("\r" + self.line(done))
+            self.stream.write("\r" + self.line(done) if self.tty else self.line(done) + "\n")
             self.stream.flush()
 
     def finish(self) -> None:
-        if self.enabled:
+        if self.tty:
             self.stream.write("\n")
             self.stream.flush()
+
+
+def frame_time(start: float, k: int, fps: float) -> float:
+    """The time frame ``k`` of a render from ``start`` shows (as :class:`FixedClock` counts it)."""
+    return start + k / fps
+
+
+def drawn_frames(
+    runner, fps: float, start: float, first: int, count: int
+) -> Generator[tuple[np.ndarray, np.ndarray], None, None]:
+    """Frames ``first`` … ``first + count - 1`` of a render, drawn here: (pixels, palette) each,
+    at the demo's own size. The framebuffer is reused: copy what you keep."""
+    fb = Framebuffer(runner.demo.width, runner.demo.height)
+    for k in range(first, first + count):
+        runner.render(frame_time(start, k, fps), fb)
+        yield fb.pixels, fb.palette
 
 
 def render(
@@ -257,30 +324,49 @@ def render(
     start: float = 0.0,
     end: float | None = None,
     size: tuple[int, int] | None = None,
+    force: bool = False,
+    jobs: int | None = None,
+    scheduler: str | None = None,
     progress: IO[str] | None = sys.stderr,
 ) -> int:
-    """Render ``demo`` frames [start, end) to ``out``; returns the number of frames written."""
-    from demokit.runner import Runner
+    """Render ``demo`` frames [start, end) to ``out``; returns the number of frames written.
 
+    With ``jobs`` or ``scheduler`` the frames are drawn by worker processes (a local Dask
+    cluster of ``jobs`` workers, or the cluster at ``scheduler``) and come back in order:
+    the output is the same as drawn here.
+    """
     end = demo.duration if end is None else end
     if not end > start:
         raise UsageError(f"nothing to render: the end ({end:g}s) is not after the start ({start:g}s)")
     out = Path(out)
-    check_output(out, list(demo.watch_files) + [demo.path])
-    runner = Runner(demo)
+    check_output(out, list(demo.watch_files) + [demo.path], force)
     width, height = size or (demo.width, demo.height)
     n = frame_count(start, end, fps)
-    writer = open_output(out, width, height, fps, demo.music, start, n / fps)
+    if out.suffix.lower() == IMAGE_SUFFIX and n != 1:
+        raise UsageError(
+            f"-o {out}: one picture, but {start:g}s to {end:g}s holds {n} frames at {fps:g} fps; "
+            "give --at TIME, or a folder name for frames"
+        )
+    if jobs is None and scheduler is None:
+        from demokit.runner import Runner
+
+        frames = drawn_frames(Runner(demo), fps, start, 0, n)
+    else:
+        from demokit.farm import farmed_frames
+
+        frames = farmed_frames(demo, fps, start, n, jobs, scheduler)
+    with writing(out):
+        writer = open_output(out, width, height, fps, demo.music, start, n / fps)
     bar = Progress(n, progress) if progress is not None else None
-    fb, clock = Framebuffer(demo.width, demo.height), FixedClock(fps, start)
     try:
-        for k in range(n):
-            runner.render(clock.time(), fb)
-            writer.write(scale_nearest(fb.pixels, width, height), fb.palette)
-            clock.tick()
-            if bar:
-                bar.update(k + 1)
-        writer.close()
+        with closing(frames):
+            for k, (pixels, palette) in enumerate(frames):
+                with writing(out):
+                    writer.write(scale_nearest(pixels, width, height), palette)
+                if bar:
+                    bar.update(k + 1)
+        with writing(out):
+            writer.close()
     except BaseException:
         writer.abort()
         raise

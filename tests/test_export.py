@@ -46,7 +46,7 @@ def test_png_frames_are_numbered_8bit_and_identical_across_renders(script, tmp_p
     assert export.render(load_demo(script), tmp_path / "b", fps=10, progress=None) == 20
     a, b = frames_of(tmp_path / "a"), frames_of(tmp_path / "b")
     assert [p.name for p in a] == [f"frame_{k:06d}.png" for k in range(20)] == [p.name for p in b]
-    assert all(p.read_bytes() == q.read_bytes() for p, q in zip(a, b))
+    assert all(p.read_bytes() == q.read_bytes() for p, q in zip(a, b, strict=True))
     pixels, palette = pngio.read_indexed(a[15])
     fb = Framebuffer(32, 20)
     Runner(demo).render(1.5, fb)
@@ -90,11 +90,15 @@ def test_outputs_never_replace_inputs_or_foreign_folders(script, tmp_path):
     assert script.read_text().startswith("screen")
 
 
-def test_an_earlier_render_folder_is_replaced_whole(script, tmp_path):
+def test_an_earlier_render_folder_is_replaced_whole_only_with_force(script, tmp_path):
     demo = load_demo(script)
     export.render(demo, tmp_path / "f", fps=10, progress=None)
-    export.render(demo, tmp_path / "f", fps=10, end=0.5, progress=None)
+    with pytest.raises(UsageError, match="--force"):
+        export.render(demo, tmp_path / "f", fps=10, end=0.5, progress=None)
+    assert len(frames_of(tmp_path / "f")) == 20
+    export.render(demo, tmp_path / "f", fps=10, end=0.5, force=True, progress=None)
     assert len(frames_of(tmp_path / "f")) == 5
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["demo.yaml", "f", "song.wav"]  # no temporary left
 
 
 def test_an_empty_range_is_a_usage_error(script, tmp_path):

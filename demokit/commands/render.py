@@ -1,14 +1,18 @@
-"""Render a demo to video (with its music) or to numbered 8-bit PNG frames.
+"""Render a demo to video (with its music), to one PNG, or to numbered 8-bit PNG frames.
 
 Frames are drawn at a fixed rate, so a render is the same on every machine and equals
 what `demokit play` shows at those times. An -o ending in .mp4, .mkv or .webm is a
-video with the music muxed in; any other -o is a folder of frame_000000.png, ...
-(new, empty, or an earlier render's folder; never the script or an asset).
+video with the music muxed in; .png is one picture (--at TIME); any other -o is a
+folder of frame_000000.png, ... An existing output is replaced only with --force, never
+the script or an asset. --jobs N draws frames in N worker processes, --scheduler on a
+Dask cluster: the same frames, faster.
 
 examples:
   demokit render demo.yaml -o demo.mp4
   demokit render demo.yaml -o frames --fps 30 --start 4:0 --end 32b
-  demokit render demo.yaml -o big.mp4 --size 1280x800
+  demokit render demo.yaml -o shot.png --at 78
+  demokit render demo.yaml -o big.mp4 --size 1920x1080 --jobs 2 --force
+  demokit render demo.yaml -o big.mp4 --scheduler tcp://farm:8786
   demokit render classic1998 -o classic.mp4   (a bundled demo, by name)
 """
 
@@ -17,7 +21,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from demokit import scriptargs
+from demokit import interrupts, scriptargs
 from demokit.commands._options import parse_size
 from demokit.errors import UsageError
 from demokit.tempo import parse_time
@@ -50,6 +54,12 @@ def _fps(text: str) -> float:
     return value
 
 
+def _jobs(text: str) -> int:
+    if not (text.isdigit() and 1 <= int(text) <= 1024):
+        raise argparse.ArgumentTypeError(f"expected a number of worker processes 1..1024, got {text!r}")
+    return int(text)
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     scriptargs.add_arguments(parser)
     parser.add_argument(
@@ -58,17 +68,37 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--fps", type=_fps, default=60.0, help="frames per second (default 60)")
     parser.add_argument("--start", help="first frame's time (script notation: 12.5, 16b, 4:0, 128r; default 0)")
     parser.add_argument("--end", help="end time, exclusive (default: the end of the demo)")
+    parser.add_argument("--at", help="render the one frame at this time (for an -o ending in .png)")
     parser.add_argument(
         "--size", type=_size, help="output size WIDTHxHEIGHT, nearest-neighbour scaled (default: the script's)"
     )
+    parser.add_argument("--force", action="store_true", help="replace an existing output")
+    parser.add_argument("--jobs", type=_jobs, help="draw frames in N worker processes (a local Dask cluster)")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:8786", help="draw frames on this Dask cluster")
 
 
 def run(args: argparse.Namespace) -> int:
     from demokit import export
 
+    if args.at is not None and (args.start is not None or args.end is not None):
+        raise UsageError("--at names one frame; give it without --start and --end")
     demo = scriptargs.load(args)
-    start = demo_time(args.start, demo, "--start") or 0.0
-    end = demo_time(args.end, demo, "--end")
-    n = export.render(demo, args.output, fps=args.fps, start=start, end=end, size=args.size)
+    start = demo_time(args.at or args.start, demo, "--at" if args.at else "--start") or 0.0
+    end = start + 1 / args.fps if args.at is not None else demo_time(args.end, demo, "--end")
+    try:
+        with interrupts.terminate_as_interrupt():
+            n = export.render(
+                demo,
+                args.output,
+                fps=args.fps,
+                start=start,
+                end=end,
+                size=args.size,
+                force=args.force,
+                jobs=args.jobs,
+                scheduler=args.scheduler,
+            )
+    except interrupts.Terminated as e:
+        return e.exit_code
     print(f"wrote {n} frame{'' if n == 1 else 's'} to {args.output}")
     return 0

@@ -1,0 +1,56 @@
+"""What runs on a worker: open the shipped demo once, then draw the chunks asked for."""
+
+from __future__ import annotations
+
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from demokit.errors import InputError, InputErrors
+from demokit.export import drawn_frames
+from demokit.farm import ship
+from demokit.runner import Runner
+from demokit.script import load_demo
+
+#: The demo this worker process set up last, by archive digest (one at a time: a worker
+#: serves one render after another, never keeping old demos in memory).
+_opened: dict[str, tuple[Runner, tempfile.TemporaryDirectory]] = {}
+
+
+@dataclass
+class Chunk:
+    """Frames ``first ..`` as (pixels, palette) pairs, or the input errors that stopped them.
+
+    Errors travel as lines, not exceptions: they are the user's mistake, the same on every
+    worker, so Dask must not retry them, and they must print as they would locally.
+    """
+
+    first: int
+    frames: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    errors: list[str] = field(default_factory=list)
+
+
+def _runner(archive: bytes, digest: str) -> Runner:
+    if digest not in _opened:
+        for _, folder in _opened.values():
+            folder.cleanup()
+        _opened.clear()
+        folder = tempfile.TemporaryDirectory(prefix="demokit-farm-")
+        script = ship.open_demo(archive, Path(folder.name))
+        _opened[digest] = (Runner(load_demo(script)), folder)
+    return _opened[digest][0]
+
+
+def render_chunk(archive: bytes, digest: str, fps: float, start: float, first: int, count: int) -> Chunk:
+    """Draw frames ``first .. first + count - 1`` of a render from ``start`` at ``fps``."""
+    chunk = Chunk(first)
+    try:
+        frames = drawn_frames(_runner(archive, digest), fps, start, first, count)
+        chunk.frames = [(pixels.copy(), palette.copy()) for pixels, palette in frames]
+    except InputErrors as e:
+        chunk.errors = [str(err) for err in e.errors]
+    except InputError as e:
+        chunk.errors = [str(e)]
+    return chunk
