@@ -12,7 +12,8 @@ from demokit.errors import UsageError
 @contextmanager
 def connect(jobs: int | None, scheduler: str | None) -> Iterator:
     """A ``distributed.Client``; a local cluster (``jobs`` single-threaded worker processes,
-    no dashboard, quiet logs) is started for the block and shut down after it."""
+    quiet logs, its web server on a free port, never a fixed one another cluster holds)
+    is started for the block and shut down after it."""
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
@@ -27,7 +28,7 @@ def connect(jobs: int | None, scheduler: str | None) -> Iterator:
         n_workers=jobs or 1,
         threads_per_worker=1,
         processes=True,
-        dashboard_address=None,
+        dashboard_address=":0",
         silence_logs=logging.ERROR,
     )
     with cluster, Client(cluster) as client:

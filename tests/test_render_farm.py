@@ -1,0 +1,173 @@
+"""`render --jobs/--scheduler`: frames drawn on a Dask cluster are exactly the serial frames,
+even when a worker dies part-way; the demo's files (plugins included) travel to the workers."""
+
+import os
+import signal
+import subprocess
+
+import numpy as np
+import pytest
+from sound import write_tone
+
+from demokit import export
+from demokit.cli import main
+from demokit.farm import chunks
+from demokit.script import load_demo
+
+distributed = pytest.importorskip("distributed")
+
+#: An effect from the script's plugins/ folder, so the workers need the shipped plugin; it
+#: sleeps a little per frame so that a render lasts long enough to lose a worker in it.
+SLOW_PLUGIN = '''
+import time
+
+import numpy as np
+from demokit import Effect, hookimpl
+
+
+class Stripes(Effect):
+    """Moving stripes, a few milliseconds a frame."""
+
+    name = "stripes"
+
+    def draw(self, frame):
+        time.sleep(0.01)
+        h, w = frame.fb.pixels.shape
+        frame.fb.pixels[:] = (np.arange(w)[None, :] + np.arange(h)[:, None] + int(frame.t * 97)) % 200
+
+
+@hookimpl
+def register_effects(register):
+    register(Stripes)
+'''
+
+SCRIPT = """\
+screen: {size: 48x30}
+tempo: {bpm: 120}
+palette:
+  - {range: [0, 255], gradient: ["#000000", "#ff0000", "#ffff00", "#0000ff"]}
+music: song.wav
+clips:
+  - {effect: plasma, name: sky, start: 0, end: 4, params: {speed: 2}}
+  - {effect: stripes, name: lines, start: 1, end: 4, layer: 1}
+"""
+
+
+@pytest.fixture
+def script(tmp_path):
+    folder = tmp_path / "demo"
+    (folder / "plugins").mkdir(parents=True)
+    (folder / "plugins" / "stripes.py").write_text(SLOW_PLUGIN)
+    write_tone(folder / "song.wav", seconds=5.0)
+    (folder / "demo.yaml").write_text(SCRIPT)
+    return folder / "demo.yaml"
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """Two single-threaded worker processes, restarted by their nannies when killed."""
+    import logging
+
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, dashboard_address=":0", silence_logs=logging.CRITICAL
+    ) as c:
+        yield c
+
+
+def frame_bytes(folder):
+    return [(p.name, p.read_bytes()) for p in sorted(folder.iterdir())]
+
+
+def test_two_workers_render_exactly_the_serial_png_frames(script, tmp_path, cluster):
+    serial, farmed = tmp_path / "serial", tmp_path / "farmed"
+    n = export.render(load_demo(script), serial, fps=30, size=(96, 60), progress=None)
+    assert n == 120 and n > 2 * chunks.CHUNK_FRAMES  # several chunks, on both workers
+    assert (
+        export.render(
+            load_demo(script), farmed, fps=30, size=(96, 60), scheduler=cluster.scheduler_address, progress=None
+        )
+        == n
+    )
+    assert frame_bytes(farmed) == frame_bytes(serial)
+
+
+def decoded(path, width, height):
+    raw = subprocess.run(
+        [export.ffmpeg_exe(), "-v", "error", "-i", str(path), "-f", "rawvideo", "-pix_fmt", "rgb24", "-"],
+        capture_output=True,
+        check=True,
+    ).stdout
+    return np.frombuffer(raw, np.uint8).reshape(-1, height, width, 3)
+
+
+def test_a_farmed_video_decodes_to_the_serial_frames(script, tmp_path, cluster):
+    serial, farmed = tmp_path / "serial.mp4", tmp_path / "farmed.mp4"
+    export.render(load_demo(script), serial, fps=30, start=0.5, end=2.5, progress=None)
+    export.render(
+        load_demo(script), farmed, fps=30, start=0.5, end=2.5, scheduler=cluster.scheduler_address, progress=None
+    )
+    a, b = decoded(serial, 48, 30), decoded(farmed, 48, 30)
+    assert len(a) == 60 and np.array_equal(a, b)
+
+
+class KillsAWorker:
+    """A progress stream (a 'terminal') that kills one worker process at its first redraw."""
+
+    def __init__(self, pids):
+        self.pids, self.killed_at = pids, None
+
+    def isatty(self):
+        return True
+
+    def write(self, text):
+        if self.killed_at is None and "/" in text:
+            self.killed_at = text.strip()
+            os.kill(self.pids[0], signal.SIGKILL)
+
+    def flush(self):
+        pass
+
+
+def test_a_worker_killed_mid_render_still_gives_every_frame(script, tmp_path, cluster):
+    serial, farmed = tmp_path / "serial", tmp_path / "farmed"
+    n = export.render(load_demo(script), serial, fps=30, progress=None)
+    with distributed.Client(cluster) as client:
+        pids = list(client.run(os.getpid).values())
+    assert len(pids) == 2
+    stream = KillsAWorker(pids)
+    export.render(load_demo(script), farmed, fps=30, scheduler=cluster.scheduler_address, progress=stream)
+    done = int(stream.killed_at.split("|")[2].split("/")[0])
+    assert 0 < done < n  # the worker died while frames were still being drawn
+    with pytest.raises(ProcessLookupError):
+        os.kill(pids[0], 0)
+    assert frame_bytes(farmed) == frame_bytes(serial)
+
+
+def test_jobs_starts_a_local_cluster_from_the_command_line(script, tmp_path, capsys):
+    out = tmp_path / "frames"
+    assert main(["render", str(script), "-o", str(out), "--fps", "10", "--end", "2", "--jobs", "2"]) == 0
+    assert "wrote 20 frames" in capsys.readouterr().out
+    serial = tmp_path / "serial"
+    export.render(load_demo(script), serial, fps=10, end=2, progress=None)
+    assert frame_bytes(out) == frame_bytes(serial)
+
+
+def test_a_bad_jobs_value_is_a_usage_error(script, tmp_path):
+    with pytest.raises(SystemExit) as e:
+        main(["render", str(script), "-o", str(tmp_path / "f"), "--jobs", "0"])
+    assert e.value.code == 2
+
+
+def test_an_unreachable_scheduler_is_one_usage_error(script, tmp_path, capsys):
+    out = tmp_path / "f"
+    assert main(["render", str(script), "-o", str(out), "--scheduler", "tcp://127.0.0.1:9", "--end", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "--scheduler tcp://127.0.0.1:9: cannot connect" in err and "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["demo"]
+
+
+def test_chunks_cover_every_frame_once_in_order():
+    assert chunks.chunk_ranges(65, 30) == [(0, 30), (30, 30), (60, 5)]
+    assert chunks.chunk_ranges(0, 30) == []
+    with pytest.raises(ValueError):
+        chunks.chunk_ranges(10, 0)
