@@ -69,6 +69,15 @@ def test_scale_nearest_samples_pixel_centres():
     assert export.scale_nearest(src, 4, 3) is src
 
 
+def test_scaling_colours_equals_looking_up_scaled_indices():
+    """Video scales after the palette lookup: it must give the pixels PNG output scales to."""
+    rng = np.random.default_rng(5)
+    pixels = rng.integers(0, 256, (200, 320), dtype=np.uint8)
+    palette = rng.integers(0, 256, (256, 3), dtype=np.uint8)
+    for w, h in [(1920, 1080), (333, 201), (100, 64)]:
+        assert np.array_equal(export.scale_nearest(palette[pixels], w, h), palette[export.scale_nearest(pixels, w, h)])
+
+
 def test_frame_count_covers_the_range_at_the_rate():
     assert export.frame_count(0, 2, 60) == 120
     assert export.frame_count(0.5, 1.0, 8) == 4
