@@ -220,7 +220,7 @@ class VideoFile:
             # Colours first (at the demo's size), then scaled: 3 bytes a pixel are copied
             # whole rows at a time instead of looked up once per output pixel.
             rgb = np.ascontiguousarray(scale_nearest(palette[pixels], self.width, self.height))
-            self._proc.stdin.write(memoryview(rgb))  # type: ignore[union-attr]
+            self._proc.stdin.write(rgb.data)  # type: ignore[union-attr]
         except BrokenPipeError:
             self._fail()
 
