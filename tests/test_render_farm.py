@@ -3,11 +3,12 @@ even when a worker dies part-way; the demo's files (plugins included) travel to 
 
 import os
 import signal
-import subprocess
 
 import numpy as np
 import pytest
 from sound import write_tone
+from test_export import SCRIPT as EXPORT_SCRIPT
+from test_export import decode
 
 from demokit import export
 from demokit.cli import main
@@ -41,16 +42,12 @@ def register_effects(register):
     register(Stripes)
 '''
 
-SCRIPT = """\
-screen: {size: 48x30}
-tempo: {bpm: 120}
-palette:
-  - {range: [0, 255], gradient: ["#000000", "#ff0000", "#ffff00", "#0000ff"]}
-music: song.wav
-clips:
-  - {effect: plasma, name: sky, start: 0, end: 4, params: {speed: 2}}
-  - {effect: stripes, name: lines, start: 1, end: 4, layer: 1}
-"""
+#: The renderer tests' screen, tempo and palette, at 48x30, with the plugin's clip on top.
+SCRIPT = EXPORT_SCRIPT.split("clips:")[0].replace("MUSIC", "music: song.wav").replace("32x20", "48x30") + (
+    "clips:\n"
+    "  - {effect: plasma, name: sky, start: 0, end: 4, params: {speed: 2}}\n"
+    "  - {effect: stripes, name: lines, start: 1, end: 4, layer: 1}\n"
+)
 
 
 @pytest.fixture
@@ -91,22 +88,13 @@ def test_two_workers_render_exactly_the_serial_png_frames(script, tmp_path, clus
     assert frame_bytes(farmed) == frame_bytes(serial)
 
 
-def decoded(path, width, height):
-    raw = subprocess.run(
-        [export.ffmpeg_exe(), "-v", "error", "-i", str(path), "-f", "rawvideo", "-pix_fmt", "rgb24", "-"],
-        capture_output=True,
-        check=True,
-    ).stdout
-    return np.frombuffer(raw, np.uint8).reshape(-1, height, width, 3)
-
-
 def test_a_farmed_video_decodes_to_the_serial_frames(script, tmp_path, cluster):
     serial, farmed = tmp_path / "serial.mp4", tmp_path / "farmed.mp4"
     export.render(load_demo(script), serial, fps=30, start=0.5, end=2.5, progress=None)
     export.render(
         load_demo(script), farmed, fps=30, start=0.5, end=2.5, scheduler=cluster.scheduler_address, progress=None
     )
-    a, b = decoded(serial, 48, 30), decoded(farmed, 48, 30)
+    a, b = decode(serial, 48, 30), decode(farmed, 48, 30)
     assert len(a) == 60 and np.array_equal(a, b)
 
 
@@ -156,6 +144,7 @@ def test_a_bad_jobs_value_is_a_usage_error(script, tmp_path):
     with pytest.raises(SystemExit) as e:
         main(["render", str(script), "-o", str(tmp_path / "f"), "--jobs", "0"])
     assert e.value.code == 2
+    assert main(["render", str(script), "-o", str(tmp_path / "f"), "--jobs", "2", "--scheduler", "tcp://x:1"]) == 2
 
 
 def test_an_unreachable_scheduler_is_one_usage_error(script, tmp_path, capsys):

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from sound import write_tone
+from test_export import SCRIPT as EXPORT_SCRIPT
 
 from demokit import export, pngio
 from demokit.cli import main
@@ -19,15 +20,8 @@ from demokit.framebuffer import Framebuffer
 from demokit.runner import Runner
 from demokit.script import load_demo
 
-SCRIPT = """\
-screen: {size: 32x20}
-tempo: {bpm: 120}
-palette:
-  - {range: [0, 255], gradient: ["#000000", "#ff0000", "#ffff00", "#0000ff"]}
-music: song.wav
-clips:
-  - {effect: plasma, name: sky, start: 0, end: END, params: {speed: 2}}
-"""
+#: The renderer tests' script with its music, its clips ending at END seconds.
+SCRIPT = EXPORT_SCRIPT.replace("MUSIC", "music: song.wav").replace("end: 2", "end: END")
 
 #: Draws like plasma until ``t`` reaches 0.5 s, then fails: a render that breaks part-way.
 FAILING_PLUGIN = '''

@@ -82,6 +82,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.at is not None and (args.start is not None or args.end is not None):
         raise UsageError("--at names one frame; give it without --start and --end")
+    if args.jobs is not None and args.scheduler is not None:
+        raise UsageError("--jobs starts a local cluster; a --scheduler cluster has its own workers: give one of them")
     demo = scriptargs.load(args)
     start = demo_time(args.at or args.start, demo, "--at" if args.at else "--start") or 0.0
     end = start + 1 / args.fps if args.at is not None else demo_time(args.end, demo, "--end")

@@ -16,6 +16,16 @@ from demokit.farm.worker import Chunk, render_chunk
 RETRIES = 2
 
 
+def _result(future) -> Chunk:
+    """A chunk, or one error line when the cluster gave up on it (its workers kept dying)."""
+    from distributed import KilledWorker
+
+    try:
+        return future.result()
+    except KilledWorker as e:
+        raise InputError(f"the cluster gave up on a chunk of frames: {e}") from None
+
+
 def farmed_frames(
     demo,
     fps: float,
@@ -45,7 +55,7 @@ def farmed_frames(
             for _ in range(chunks.window(cluster.worker_count(client))):
                 submit_next()
             while pending:
-                chunk: Chunk = pending.popleft().result()
+                chunk = _result(pending.popleft())
                 if chunk.errors:
                     raise InputErrors([InputError(line) for line in chunk.errors])
                 submit_next()
