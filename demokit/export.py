@@ -149,7 +149,7 @@ def ffmpeg_exe() -> str:
         import imageio_ffmpeg
     except ImportError:
         raise InputError(
-            "video output needs imageio-ffmpeg: pip install 'demokit[video]' (or render PNG frames to a folder)"
+            "video output needs imageio-ffmpeg, a demokit dependency: pip install imageio-ffmpeg (or render PNG frames to a folder)"
         ) from None
     return imageio_ffmpeg.get_ffmpeg_exe()
 
