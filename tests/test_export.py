@@ -46,7 +46,7 @@ def test_png_frames_are_numbered_8bit_and_identical_across_renders(script, tmp_p
     assert export.render(load_demo(script), tmp_path / "b", fps=10, progress=None) == 20
     a, b = frames_of(tmp_path / "a"), frames_of(tmp_path / "b")
     assert [p.name for p in a] == [f"frame_{k:06d}.png" for k in range(20)] == [p.name for p in b]
-    assert all(p.read_bytes() == q.read_bytes() for p, q in zip(a, b))
+    assert all(p.read_bytes() == q.read_bytes() for p, q in zip(a, b, strict=True))
     pixels, palette = pngio.read_indexed(a[15])
     fb = Framebuffer(32, 20)
     Runner(demo).render(1.5, fb)
@@ -67,6 +67,15 @@ def test_scale_nearest_samples_pixel_centres():
     assert np.array_equal(export.scale_nearest(src, 8, 6), np.repeat(np.repeat(src, 2, 0), 2, 1))
     assert np.array_equal(export.scale_nearest(src, 2, 3), src[:, [1, 3]])
     assert export.scale_nearest(src, 4, 3) is src
+
+
+def test_scaling_colours_equals_looking_up_scaled_indices():
+    """Video scales after the palette lookup: it must give the pixels PNG output scales to."""
+    rng = np.random.default_rng(5)
+    pixels = rng.integers(0, 256, (200, 320), dtype=np.uint8)
+    palette = rng.integers(0, 256, (256, 3), dtype=np.uint8)
+    for w, h in [(1920, 1080), (333, 201), (100, 64)]:
+        assert np.array_equal(export.scale_nearest(palette[pixels], w, h), palette[export.scale_nearest(pixels, w, h)])
 
 
 def test_frame_count_covers_the_range_at_the_rate():
@@ -90,11 +99,15 @@ def test_outputs_never_replace_inputs_or_foreign_folders(script, tmp_path):
     assert script.read_text().startswith("screen")
 
 
-def test_an_earlier_render_folder_is_replaced_whole(script, tmp_path):
+def test_an_earlier_render_folder_is_replaced_whole_only_with_force(script, tmp_path):
     demo = load_demo(script)
     export.render(demo, tmp_path / "f", fps=10, progress=None)
-    export.render(demo, tmp_path / "f", fps=10, end=0.5, progress=None)
+    with pytest.raises(UsageError, match="--force"):
+        export.render(demo, tmp_path / "f", fps=10, end=0.5, progress=None)
+    assert len(frames_of(tmp_path / "f")) == 20
+    export.render(demo, tmp_path / "f", fps=10, end=0.5, force=True, progress=None)
     assert len(frames_of(tmp_path / "f")) == 5
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["demo.yaml", "f", "song.wav"]  # no temporary left
 
 
 def test_an_empty_range_is_a_usage_error(script, tmp_path):
