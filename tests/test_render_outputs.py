@@ -23,15 +23,16 @@ from demokit.script import load_demo
 #: The renderer tests' script with its music, its clips ending at END seconds.
 SCRIPT = EXPORT_SCRIPT.replace("MUSIC", "music: song.wav").replace("end: 2", "end: END")
 
-#: Draws like plasma until ``t`` reaches 0.5 s, then fails: a render that breaks part-way.
+#: Fills the screen, then fails from 0.5 s on: a render that breaks part-way.
 FAILING_PLUGIN = '''
 from demokit import Effect, hookimpl
 
 class Breaks(Effect):
-    """Fails half a second in."""
+    """Fails from half a second in, but not at the times its kernels are prepared at
+    (the clip's start, middle and end), so the render gets part-way first."""
     name = "breaks"
     def draw(self, frame):
-        if frame.t >= 0.5:
+        if 0.5 <= frame.t < 0.9:
             raise RuntimeError("broke at half a second")
         frame.fb.pixels[:] = 7
 
@@ -112,7 +113,7 @@ def test_a_render_that_fails_part_way_keeps_the_earlier_frames(script, tmp_path)
     (broken / "demo.yaml").write_text(
         SCRIPT.replace("plasma", "breaks").replace(", params: {speed: 2}", "").replace("END", "2")
     )
-    with pytest.raises(RuntimeError, match="half a second"):
+    with pytest.raises(InputError, match="effect draw failed at t=0.500s.*half a second"):
         export.render(load_demo(broken / "demo.yaml"), out, fps=10, force=True, progress=None)
     assert {p.name: p.read_bytes() for p in out.iterdir()} == old
     assert sorted(p.name for p in tmp_path.iterdir()) == ["broken", "demo.yaml", "frames", "song.wav"]
