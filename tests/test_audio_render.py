@@ -51,3 +51,11 @@ def test_renders_are_byte_identical_in_one_process_and_across_processes(tmp_path
     a, b, c = (frames(tmp_path / x) for x in "abc")
     assert len(a) == 9 and a == b == c
     assert len(set(a)) == len(a)  # and the frames do move
+
+
+def test_render_jobs_gives_the_serial_frames(tmp_path):
+    """Workers analyse the music from the archive they are sent: the same numbers, the same pixels."""
+    assert main(["render", str(DEFAULT), "-o", str(tmp_path / "serial"), *PART]) == 0
+    assert main(["render", str(DEFAULT), "-o", str(tmp_path / "farmed"), *PART, "--jobs", "2"]) == 0
+    serial = frames(tmp_path / "serial")
+    assert len(serial) == 9 and frames(tmp_path / "farmed") == serial
