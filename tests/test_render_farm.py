@@ -140,6 +140,34 @@ def test_jobs_starts_a_local_cluster_from_the_command_line(script, tmp_path, cap
     assert frame_bytes(out) == frame_bytes(serial)
 
 
+#: An effect that reports bad input about the script once it is a second in, as a plugin may.
+COMPLAINING_PLUGIN = """
+from pathlib import Path
+from demokit import Effect, hookimpl
+from demokit.errors import InputError
+
+class Complains(Effect):
+    \"\"\"Refuses to draw past one second.\"\"\"
+    name = "complains"
+    def draw(self, frame):
+        if frame.t >= 1.0:
+            raise InputError("no frames past one second", Path(__file__).parent.parent / "demo.yaml", 7)
+
+@hookimpl
+def register_effects(register):
+    register(Complains)
+"""
+
+
+def test_an_input_error_on_a_worker_names_the_users_file(script, tmp_path, cluster, capsys):
+    (script.parent / "plugins" / "complains.py").write_text(COMPLAINING_PLUGIN)
+    script.write_text(script.read_text().replace("effect: stripes", "effect: complains"))
+    out = tmp_path / "frames"
+    assert main(["render", str(script), "-o", str(out), "--fps", "10", "--scheduler", cluster.scheduler_address]) == 1
+    assert capsys.readouterr().err.strip() == f"{script}:7: no frames past one second"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["demo"]
+
+
 def test_a_bad_jobs_value_is_a_usage_error(script, tmp_path):
     with pytest.raises(SystemExit) as e:
         main(["render", str(script), "-o", str(tmp_path / "f"), "--jobs", "0"])

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 from collections import deque
 from collections.abc import Generator
+from pathlib import Path
 
 import numpy as np
 
 from demokit.errors import InputError, InputErrors
 from demokit.farm import chunks, cluster, ship
-from demokit.farm.worker import Chunk, render_chunk
+from demokit.farm.worker import DEMO_FOLDER, Chunk, render_chunk
 
 #: A task whose worker died is given to another this many times (Dask's allowed-failures
 #: counts crashed workers separately; retries cover a task that failed on a sick worker).
@@ -57,7 +58,8 @@ def farmed_frames(
             while pending:
                 chunk = _result(pending.popleft())
                 if chunk.errors:
-                    raise InputErrors([InputError(line) for line in chunk.errors])
+                    folder = str(Path(demo.path).parent)
+                    raise InputErrors([InputError(line.replace(DEMO_FOLDER, folder)) for line in chunk.errors])
                 submit_next()
                 yield from chunk.frames
         finally:

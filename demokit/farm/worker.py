@@ -17,6 +17,12 @@ from demokit.script import load_demo
 #: The demo this worker process set up last, by archive digest (one at a time: a worker
 #: serves one render after another, never keeping old demos in memory).
 _opened: dict[str, tuple[Runner, tempfile.TemporaryDirectory]] = {}
+#: Where this worker unpacked the demo it opened last (error lines name it as DEMO_FOLDER).
+_unpacked: list[Path] = []
+
+#: Stands for the script's folder in error lines: the client puts its own folder back, so
+#: a message names the user's file, not the worker's temporary copy of it.
+DEMO_FOLDER = "\x00demo-folder"
 
 
 @dataclass
@@ -39,6 +45,7 @@ def _runner(archive: bytes, digest: str) -> Runner:
         _opened.clear()
         folder = tempfile.TemporaryDirectory(prefix="demokit-farm-")
         script = ship.open_demo(archive, Path(folder.name))
+        _unpacked[:] = [script.parent]
         _opened[digest] = (Runner(load_demo(script)), folder)
     return _opened[digest][0]
 
@@ -50,7 +57,14 @@ def render_chunk(archive: bytes, digest: str, fps: float, start: float, first: i
         frames = drawn_frames(_runner(archive, digest), fps, start, first, count)
         chunk.frames = [(pixels.copy(), palette.copy()) for pixels, palette in frames]
     except InputErrors as e:
-        chunk.errors = [str(err) for err in e.errors]
+        chunk.errors = _lines(e.errors)
     except InputError as e:
-        chunk.errors = [str(e)]
+        chunk.errors = _lines([e])
     return chunk
+
+
+def _lines(errors: list[InputError]) -> list[str]:
+    lines = [str(e) for e in errors]
+    if not _unpacked:
+        return lines
+    return [line.replace(str(_unpacked[0]), DEMO_FOLDER) for line in lines]
