@@ -182,6 +182,19 @@ def test_progress_bar_with_eta_only_on_a_terminal():
     assert quiet.getvalue() == ""
 
 
+def test_progress_off_a_terminal_is_a_plain_line_every_ten_seconds():
+    clock = iter([0.0, 4.0, 9.0, 10.5, 10.5, 10.5, 15.0, 21.0, 21.0, 21.0])
+    log = io.StringIO()
+    bar = export.Progress(100, log, now=lambda: next(clock))
+    for done in (10, 20, 30, 40, 50):
+        bar.update(done)
+    bar.finish()
+    lines = log.getvalue().splitlines()
+    assert len(lines) == 2 and "\r" not in log.getvalue()
+    assert lines[0].startswith(" 30%") and "30/100" in lines[0] and "ETA" in lines[0]
+    assert "50/100" in lines[1]
+
+
 def test_render_command(script, tmp_path, capsys):
     assert main(["render", str(script), "-o", str(tmp_path / "f"), "--fps", "4", "--start", "2b", "--end", "1.5"]) == 0
     assert "wrote 2 frames" in capsys.readouterr().out

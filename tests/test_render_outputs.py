@@ -94,6 +94,12 @@ def test_an_existing_output_is_replaced_only_with_force(script, tmp_path, capsys
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["demo.yaml", "song.wav", name])
 
 
+def test_an_empty_folder_is_filled_without_force(script, tmp_path):
+    (tmp_path / "frames").mkdir()
+    assert export.render(load_demo(script), tmp_path / "frames", fps=10, end=0.3, progress=None) == 3
+    assert [p.name for p in sorted((tmp_path / "frames").iterdir())] == [f"frame_{k:06d}.png" for k in range(3)]
+
+
 def test_force_never_makes_an_input_an_output(script, tmp_path):
     assert main(["render", str(script), "-o", str(tmp_path / "song.wav"), "--force"]) == 2
     assert main(["render", str(script), "-o", str(script), "--force"]) == 2
