@@ -5,7 +5,7 @@ what `demokit play` shows at those times. An -o ending in .mp4, .mkv or .webm is
 video with the music muxed in; .png is one picture (--at TIME); any other -o is a
 folder of frame_000000.png, ... An existing output is replaced only with --force, never
 the script or an asset. --jobs N draws frames in N worker processes, --scheduler on a
-Dask cluster: the same frames, faster.
+Dask cluster: the same frames, in parallel (when that pays: docs/render-farm.md).
 
 examples:
   demokit render demo.yaml -o demo.mp4
@@ -63,7 +63,11 @@ def _jobs(text: str) -> int:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     scriptargs.add_arguments(parser)
     parser.add_argument(
-        "-o", "--output", required=True, type=Path, help="OUT.mp4 / .mkv / .webm, or a folder for PNG frames"
+        "-o",
+        "--output",
+        required=True,
+        type=Path,
+        help="OUT.mp4 / .mkv / .webm, OUT.png for one picture, or a folder for PNG frames",
     )
     parser.add_argument("--fps", type=_fps, default=60.0, help="frames per second (default 60)")
     parser.add_argument("--start", help="first frame's time (script notation: 12.5, 16b, 4:0, 128r; default 0)")
