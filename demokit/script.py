@@ -294,7 +294,9 @@ class _Reader:
             if rng is None or not stops or None in stops:
                 continue
             stops = stops * 2 if len(stops) == 1 else stops
-            pal.gradient(self.demo.palette, rng[0], rng[1], list(zip(np.linspace(0.0, 1.0, len(stops)), stops)))
+            pal.gradient(
+                self.demo.palette, rng[0], rng[1], list(zip(np.linspace(0.0, 1.0, len(stops)), stops, strict=True))
+            )
 
     def span(self, f: dict[str, Node], node: Node, what: str) -> tuple[float, float] | None:
         """``start`` plus ``end`` or ``length`` → (start, end) seconds; end must be later."""

@@ -242,7 +242,7 @@ def compose_relative(angles: ArrayLike, axes: ArrayLike) -> tuple[np.ndarray, np
     q = np.zeros((len(ang), 4))
     d = np.zeros((len(ang), 3))
     prev = np.array([1.0, 0.0, 0.0, 0.0])
-    for i, (a, axis) in enumerate(zip(ang, ax)):
+    for i, (a, axis) in enumerate(zip(ang, ax, strict=True)):
         r = quaternion.from_axis_angle(axis, a)
         n = float(np.linalg.norm(axis))
         if i > 0 and n > 1e-12:

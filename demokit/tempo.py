@@ -106,7 +106,7 @@ class TempoMap:
     @property
     def changes(self) -> list[tuple[float, float]]:
         """The tempo changes as (beat, bpm) pairs."""
-        return list(zip(self._beat0[1:], self._bpm[1:]))
+        return list(zip(self._beat0[1:], self._bpm[1:], strict=True))
 
     def beats(self, t: float) -> float:
         """Demo time in seconds → beats since beat 0."""

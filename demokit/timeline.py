@@ -153,7 +153,10 @@ def synthetic(
             per_track = max(keys // tracks + (2 * i + n < keys % tracks), 1)
             times = (np.arange(per_track) + rng.uniform(0.1, 0.9, per_track)) * (length / per_track)
             values = rng.normal(size=per_track)
-            ks = [Key(float(tt), float(v), modes[(i + j) % 5]) for j, (tt, v) in enumerate(zip(times, values))]
+            ks = [
+                Key(float(tt), float(v), modes[(i + j) % 5])
+                for j, (tt, v) in enumerate(zip(times, values, strict=True))
+            ]
             params[name] = Track(ks, "loop" if i % 2 else "clamp")
         specs = {"a": Param(float), "b": Param(float, min=-1.0, max=1.0)}
         start = tempo.seconds(start_beat)

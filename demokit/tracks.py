@@ -21,6 +21,7 @@ import math
 from bisect import bisect_right
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from itertools import pairwise
 
 from demokit import spline
 
@@ -56,7 +57,7 @@ class Track:
             if k.mode not in MODES:
                 raise ValueError(f"key mode {k.mode!r}: expected one of {', '.join(MODES)}")
         times = [float(k.time) for k in keys]
-        if any(b <= a for a, b in zip(times, times[1:])):
+        if any(later <= earlier for earlier, later in pairwise(times)):
             raise ValueError("key times must increase strictly")
         self.keys = tuple(keys)
         self.outside = outside

@@ -120,7 +120,7 @@ def from_file(path, name: str = "") -> UnitMesh:
     offsets = np.cumsum([0] + [len(p.vertices) for p in parts[:-1]])
     verts = np.concatenate([p.vertices for p in parts]) @ MODEL_TO_CAMERA.T
     normals = np.concatenate([p.normals for p in parts]) @ MODEL_TO_CAMERA.T
-    faces = np.concatenate([p.faces + o for p, o in zip(parts, offsets)]).astype(np.int64)
+    faces = np.concatenate([p.faces + o for p, o in zip(parts, offsets, strict=True)]).astype(np.int64)
     uv = np.concatenate([p.uv for p in parts]) if mapped else None
     return UnitMesh(verts, faces, normals, uv).normalised()
 

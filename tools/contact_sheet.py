@@ -25,7 +25,7 @@ def moments(demo) -> list[tuple[str, float]]:
     if demo.markers:
         marks = sorted(demo.markers, key=lambda m: m[1])
         ends = [t for _, t in marks[1:]] + [demo.duration]
-        return [(name, t + (end - t) * 0.58) for (name, t), end in zip(marks, ends)]
+        return [(name, t + (end - t) * 0.58) for (name, t), end in zip(marks, ends, strict=True)]
     return [(c.name, c.start + (c.end - c.start) * 0.58) for c in demo.clips]
 
 

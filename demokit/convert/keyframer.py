@@ -137,13 +137,13 @@ class KeyframerScene:
 
     def poses(self, frame: float) -> list[Pose]:
         """Every node's world matrix and visibility at ``frame``."""
-        out: list[Pose | None] = [None] * len(self.nodes)
-        for i in self.order:
+        poses: dict[int, Pose] = {}
+        for i in self.order:  # parents come first, so poses[parent] is always there
             local = self.tracks[i].local(frame)
             p = self.parent[i]
-            world = local if p is None else out[p].world @ local
-            out[i] = Pose(world, self.tracks[i].visible(frame))
-        return out  # type: ignore[return-value]
+            world = local if p is None else poses[p].world @ local
+            poses[i] = Pose(world, self.tracks[i].visible(frame))
+        return [poses[i] for i in range(len(self.nodes))]
 
     def frame(self, number: int, time: float | None = None) -> VueFrame:
         """The VUE frame ``number`` with the keyframer evaluated at ``time`` (default:
@@ -152,7 +152,7 @@ class KeyframerScene:
         poses = self.poses(time)
         meshes = {m.name for m in self.source.scene.meshes} - self.source.hidden
         frame = VueFrame(number)
-        for node, pose in zip(self.nodes, poses):
+        for node, pose in zip(self.nodes, poses, strict=True):
             if node.kind == "object" and node.name in meshes and pose.visible:
                 world = pose.world.copy()
                 world[:3, 3] -= world[:3, :3] @ node.pivot
@@ -166,7 +166,7 @@ class KeyframerScene:
         return frame
 
     def _position_of(self, kind: str, name: str, poses: list[Pose]) -> np.ndarray | None:
-        for node, pose in zip(self.nodes, poses):
+        for node, pose in zip(self.nodes, poses, strict=True):
             if node.kind == kind and node.name == name:
                 return pose.world[:3, 3].copy()
         return None

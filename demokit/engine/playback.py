@@ -142,7 +142,7 @@ class Playback:
         for i, mesh in enumerate(scene.meshes):
             if mesh.name not in self._animated and not mesh.hidden:
                 out.objects.append(ObjectState(i, Pose.identity()))
-        out.lights = [_copy_light(l) for l in scene.lights]
+        out.lights = [_copy_light(light) for light in scene.lights]
         if not self._frames:
             return out
         a, b, s = self._bracket(frame)
@@ -196,8 +196,8 @@ class Playback:
 
     def _lights(self, fa: model.VueFrame, fb: model.VueFrame, s: float, lights: list[model.Light]) -> list[model.Light]:
         """ASC lights overridden (and extended) by the frame's light lines, by name."""
-        by_name = {l.name: i for i, l in enumerate(lights)}
-        other = {l.name: l for l in fb.lights}
+        by_name = {light.name: i for i, light in enumerate(lights)}
+        other = {light.name: light for light in fb.lights}
         for la in fa.lights:
             light = _lerp_light(la, other.get(la.name), s)
             if la.name in by_name:
@@ -208,14 +208,14 @@ class Playback:
         return lights
 
 
-def _copy_light(l: model.Light) -> model.Light:
+def _copy_light(light: model.Light) -> model.Light:
     return model.Light(
-        l.name,
-        np.asarray(l.position, float),
-        np.asarray(l.colour, float),
-        None if l.target is None else np.asarray(l.target, float),
-        l.hotspot,
-        l.falloff,
+        light.name,
+        np.asarray(light.position, float),
+        np.asarray(light.colour, float),
+        None if light.target is None else np.asarray(light.target, float),
+        light.hotspot,
+        light.falloff,
     )
 
 

@@ -35,7 +35,7 @@ def parse_3d(text: str, name: str = "mesh") -> Mesh:
         )
     nv, nf = (
         int(number(t, what, header_line, header.index(t) + 1, integer=True))
-        for t, what in zip(tokens, ("vertex count", "face count"))
+        for t, what in zip(tokens, ("vertex count", "face count"), strict=True)
     )
     if nv < 0 or nf < 0:
         raise InputError(f"counts must not be negative, got {nv} {nf}", line=header_line, column=1)
