@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
@@ -203,7 +204,7 @@ class _Reader:
         if "pixel_aspect" in f:
             d.pixel_aspect = self.ratio(f["pixel_aspect"]) or d.pixel_aspect
         if "background" in f:
-            d.background = self.ch.number(f["background"], "screen background", lo=0, hi=255, integer=True) or 0
+            d.background = int(self.ch.number(f["background"], "screen background", lo=0, hi=255, integer=True) or 0)
 
     def size(self, node: Node) -> tuple[int, int] | None:
         """``[320, 200]`` or ``320x200``."""
@@ -291,11 +292,12 @@ class _Reader:
                 ]
                 if not stops:
                     self.ch.error(f["gradient"], f"{what} gradient: expected a list of at least one colour")
-            if rng is None or not stops or None in stops:
+            colours = [stop for stop in stops if stop is not None]
+            if rng is None or not colours or len(colours) < len(stops):
                 continue
-            stops = stops * 2 if len(stops) == 1 else stops
+            colours = colours * 2 if len(colours) == 1 else colours
             pal.gradient(
-                self.demo.palette, rng[0], rng[1], list(zip(np.linspace(0.0, 1.0, len(stops)), stops, strict=True))
+                self.demo.palette, rng[0], rng[1], list(zip(np.linspace(0.0, 1.0, len(colours)), colours, strict=True))
             )
 
     def span(self, f: dict[str, Node], node: Node, what: str) -> tuple[float, float] | None:
@@ -348,13 +350,13 @@ class _Reader:
         name = ch.string(f["name"], f"{what} name") if "name" in f else None
         layer = ch.number(f["layer"], f"{what} layer", integer=True) if "layer" in f else 0
         prange = ch.index_range(f["palette"], f"{what} palette") if "palette" in f else (0, 255)
-        if info is None:
+        if effect is None or info is None:  # info is None whenever effect is
             return
         start = span[0] if span else 0.0
         start_beat = self.demo.tempo.beats(start)
         track_base = name if name is not None else self.unique(effect)  # Rocket tracks are named after the clip
         params = self.params(f.get("params"), what, info.cls.params, start, start_beat, track_base)
-        if None in (span, layer, prange, params) or ("name" in f and name is None):
+        if span is None or layer is None or prange is None or params is None or ("name" in f and name is None):
             return
         if name is None:
             name = track_base
@@ -423,7 +425,7 @@ class _Reader:
             return
         kind = kinds[0]
         span = self.span(f, node, f"{what} ({kind})")
-        ev = {"kind": kind}
+        ev: dict[str, Any] = {"kind": kind}  # PaletteEvent's keyword arguments, of several types
         if kind == "cycle":
             rng = ch.index_range(f["cycle"], f"{what} cycle")
             ev["speed"] = ch.number(f["speed"], f"{what} speed") if "speed" in f else 1.0

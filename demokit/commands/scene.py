@@ -18,6 +18,7 @@ import argparse
 import statistics
 import sys
 import time
+from functools import partial
 from pathlib import Path
 
 from demokit import palette as pal
@@ -170,7 +171,7 @@ def _prepare(renderer, fb, frames: list[float]) -> None:
     "first run only" progress on the terminal when numba really compiles."""
     from demokit import warmup
 
-    steps = [warmup.Step(f"{renderer.shading} frame {f:g}", lambda f=f: renderer.render(fb, f)) for f in frames]
+    steps = [warmup.Step(f"{renderer.shading} frame {f:g}", partial(renderer.render, fb, f)) for f in frames]
     warmup.on_terminal(steps, sys.stderr, "demokit scene", unit="frame")
 
 

@@ -58,15 +58,15 @@ def _groups(mask: int) -> str:
 
 def mesh_lines(mesh: Mesh) -> list[str]:
     v, f = np.asarray(mesh.vertices), np.asarray(mesh.faces)
-    mapped = mesh.uv is not None
+    uv = mesh.uv
     lines = [_name(mesh.name), f"Tri-mesh, Vertices: {len(v)}     Faces: {len(f)}"]
-    if mapped:
+    if uv is not None:
         lines.append("Mapped")
     lines.append("Vertex list:")
     for i, p in enumerate(v):
         line = f"Vertex {i}:  X:{number(p[0])}     Y:{number(p[1])}     Z:{number(p[2])}"
-        if mapped:
-            line += f"     U:{number(mesh.uv[i, 0])}     V:{number(mesh.uv[i, 1])}"
+        if uv is not None:
+            line += f"     U:{number(uv[i, 0])}     V:{number(uv[i, 1])}"
         lines.append(line)
     lines.append("Face list:")
     edges = mesh.edge_visible if mesh.edge_visible is not None else np.ones((len(f), 3), bool)

@@ -173,7 +173,7 @@ def registry() -> dict[str, type[Importer]]:
         pm.register(_Builtins(), name=_BUILTIN_PLUGIN)
     found: dict[str, type[Importer]] = {}
 
-    def register(cls: type) -> None:
+    def register(cls: type[Importer]) -> None:
         for attr in ("name", "suffixes", "read"):
             if not getattr(cls, attr, None):
                 raise TypeError(f"importer {cls!r} has no {attr}; subclass demokit.convert.importers.Importer")

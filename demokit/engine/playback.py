@@ -64,6 +64,7 @@ def viewport_camera(vp: model.Viewport) -> Camera:
     """A camera for a VUE viewport line. Orthographic views (top, …, user) become a
     distant telephoto camera showing ``width`` world units across."""
     if vp.kind == "camera":
+        assert vp.target is not None, "every maker of a camera viewport gives it a target"
         return Camera(vp.position, vp.target, vp.roll, model.lens_to_fov(vp.lens or 50.0))
     width = vp.width if vp.width and vp.width > 0 else 100.0
     if vp.kind == "user":
@@ -101,9 +102,10 @@ class Playback:
         return (self._numbers[0], self._numbers[-1]) if self._numbers else (0, 0)
 
     def _frame_poses(self, frame: model.VueFrame) -> dict[tuple[str, int], tuple[Pose, model.Morph | None]]:
-        out: dict = {}
+        out: dict[tuple[str, int], tuple[Pose, model.Morph | None]] = {}
         seen: dict[str, int] = {}
-        for line in [*frame.transforms, *frame.morphs]:
+        lines: list[model.Transform | model.Morph] = [*frame.transforms, *frame.morphs]
+        for line in lines:
             k = seen.get(line.name, 0)
             seen[line.name] = k + 1
             out[line.name, k] = (

@@ -77,7 +77,9 @@ def keyed_numbers(
             got = f"got {rest[:30]!r}" if rest else "the line ends here (truncated file?)"
             column = pos + 1 + len(text[pos:]) - len(text[pos:].lstrip())
             raise InputError(f"{what}: expected {key}: followed by a number, {got}", line=line, column=column)
-        token = _TOKEN.match(text, m.end()).group()
+        token_match = _TOKEN.match(text, m.end())
+        assert token_match is not None, "the token pattern also matches the empty string"
+        token = token_match.group()
         values.append(number(token, f"{what}, {key}", line, m.end() + 1, integer))
         pos = m.end() + len(token)
     return values, pos

@@ -51,6 +51,11 @@ class _MeshBuild:
     stage: str = "header"  # header → vertex list → vertices → face list → done
     mesh: Mesh | None = None
 
+    def made(self) -> Mesh:
+        """The mesh the vertex list made: every stage after "vertex list" has one."""
+        assert self.mesh is not None, f"stage {self.stage!r} without a mesh: the vertex list makes it"
+        return self.mesh
+
 
 @dataclass
 class _LightBuild:
@@ -65,6 +70,9 @@ class _CameraBuild:
     lens: float
     values: dict = field(default_factory=dict)
     lines: dict = field(default_factory=dict)
+
+
+_Block = _MeshBuild | _LightBuild | _CameraBuild
 
 
 def parse_asc(text: str) -> Scene:
@@ -83,7 +91,7 @@ class _Parser:
         self.text = text
         self.scene = Scene()
         self.name: tuple[str, int] | None = None  # a Named object still waiting for its type line
-        self.block: _MeshBuild | _LightBuild | _CameraBuild | None = None
+        self.block: _Block | None = None
 
     def run(self) -> Scene:
         pos, line0 = 0, 1
@@ -122,7 +130,7 @@ class _Parser:
             raise InputError(f'expected Named object: "NAME", got {text.strip()!r}', line=line, column=end + 1)
         self.name = (m.group(1), line)
 
-    def _start(self, line: int, what: str, make: Callable[[str], object]) -> None:
+    def _start(self, line: int, what: str, make: Callable[[str], _Block]) -> None:
         if self.name is None:
             raise InputError(f'{what} without a Named object: "NAME" line before it', line=line, column=1)
         self.block = make(self.name[0])
@@ -186,6 +194,7 @@ class _Parser:
     def _angle(self, text: str, line: int, end: int) -> None:
         label = " ".join(text[:end].split())[:-1].capitalize()
         token = re.compile(r"[ \t]*(\S*)").match(text, end)
+        assert token is not None, "the pattern also matches an empty rest of line"
         value = number(token.group(1), label, line, token.start(1) + 1)
         unit = re.compile(r"[ \t]+degrees?\b", re.IGNORECASE).match(text, token.end())
         expect_end(text, unit.end() if unit else token.end(), line, label)
@@ -203,7 +212,8 @@ class _Parser:
 
     def _background(self, text: str, line: int, end: int) -> None:
         self._close(line, at_end=False)
-        self.scene.background = tuple(float(c) for c in self._colour(text, line, end, "Solid background color"))
+        red, green, blue = (float(c) for c in self._colour(text, line, end, "Solid background color"))
+        self.scene.background = (red, green, blue)
 
     def _ignored(self, text: str, line: int, end: int) -> None:
         """Background images, gradients, fog and depth cue: nothing to render, but they end an object."""
@@ -231,15 +241,15 @@ class _Parser:
     # -- vertex and face lists ------------------------------------------------------
     def _region(self, region: Region) -> None:
         block = self.block
-        stage = block.stage if isinstance(block, _MeshBuild) else None
-        if stage == "vertex list":
+        if isinstance(block, _MeshBuild) and block.stage == "vertex list":
             vertices, uv = parse_vertices(region, block.name, block.nv, block.mapped, block.line)
             block.mesh = Mesh(block.name, vertices, np.zeros((0, 3), np.int32), uv=uv)
             block.stage = "vertices"
-        elif stage == "face list":
+        elif isinstance(block, _MeshBuild) and block.stage == "face list":
             f = parse_faces(region, block.name, block.nv, block.nf, block.line)
-            block.mesh.faces, block.mesh.edge_visible, block.mesh.materials = f.faces, f.edge_visible, f.materials
-            block.mesh.face_material, block.mesh.smoothing = f.face_material, f.smoothing
+            mesh = block.made()
+            mesh.faces, mesh.edge_visible, mesh.materials = f.faces, f.edge_visible, f.materials
+            mesh.face_material, mesh.smoothing = f.face_material, f.smoothing
             block.stage = "done"
         else:
             stray = region.first_stray()
@@ -298,14 +308,15 @@ class _Parser:
         if block.stage == "header" and block.nv == 0 == block.nf:
             block.mesh, block.stage = Mesh(block.name, np.zeros((0, 3)), np.zeros((0, 3), np.int32)), "vertices"
         if block.stage == "vertices" and block.nf == 0:
-            block.mesh.edge_visible = np.zeros((0, 3), bool)
-            block.mesh.face_material = np.zeros(0, np.int32)
-            block.mesh.smoothing = np.zeros(0, np.uint32)
+            mesh = block.made()
+            mesh.edge_visible = np.zeros((0, 3), bool)
+            mesh.face_material = np.zeros(0, np.int32)
+            mesh.smoothing = np.zeros(0, np.uint32)
             block.stage = "done"
         if block.stage != "done":
             missing = {"header": "Vertex list:", "vertices": "Face list:"}[block.stage]
             raise InputError(f'object "{block.name}" is incomplete: {where} before {missing}', line=line, column=1)
-        return block.mesh
+        return block.made()
 
     @staticmethod
     def _require(block, keys: tuple[str, ...], where: str, line: int) -> None:

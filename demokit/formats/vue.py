@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from typing import NoReturn
 
 import numpy as np
 
@@ -84,7 +85,12 @@ class _Parser:
 
     def _line(self, text: str, line: int) -> None:
         m = _LINE.fullmatch(text)
-        keyword = (m.group(1) if m else _TOKEN.search(text).group()).lower()
+        if m is not None:
+            keyword = m.group(1).lower()
+        else:
+            token = _TOKEN.search(text)
+            assert token is not None, "run() passes only lines with a non-space character"
+            keyword = token.group().lower()
         if keyword == "morph":
             self._morph(text, line)
             return
@@ -115,7 +121,7 @@ class _Parser:
         else:
             columns = [n.start() + m.start(3) + 1 for n in re.finditer(r"\S+", m.group(3))]
             _check_values(keyword, values, columns, line)
-            self._command(keyword, m.group(2), values, line)
+            self._command(keyword, m.group(2) or "", values, line)
 
     def _version(self, value: float, token: str, line: int) -> None:
         if self.vue.frames or self.frame is not None or self.vue.version is not None:
@@ -154,7 +160,8 @@ class _Parser:
             )
         return frame
 
-    def _command(self, keyword: str, name: str | None, v: list[float], line: int) -> None:
+    def _command(self, keyword: str, name: str, v: list[float], line: int) -> None:
+        """One transform, light, spotlight or viewport line; ``name`` is "" for the viewports, which have none."""
         frame = self._open_frame(keyword, line)
         if keyword == "transform":
             frame.transforms.append(Transform(name, np.array(v[:9]).reshape(3, 3), np.array(v[9:12])))
@@ -273,7 +280,7 @@ def _token_number(tokens: list[tuple[str, int]], i: int, text: str, line: int, w
     return float(token)
 
 
-def _explain(text: str, line: int, keyword: str, shape: _Shape) -> None:
+def _explain(text: str, line: int, keyword: str, shape: _Shape) -> NoReturn:
     """A line that failed the fast regex: find its first bad token."""
     tokens = [(m.group(), m.start() + 1) for m in _TOKEN.finditer(text)]
     first = 1
