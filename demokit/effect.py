@@ -39,7 +39,8 @@ class Param:
     suffixes: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
-        kind = {float: "float", int: "int", bool: "bool", str: "str"}.get(self.type, self.type)  # type: ignore[arg-type]
+        names = {float: "float", int: "int", bool: "bool", str: "str"}
+        kind = self.type if isinstance(self.type, str) else names.get(self.type, self.type)
         if kind not in PARAM_TYPES:
             raise ValueError(f"unknown parameter type {self.type!r}; expected one of {', '.join(PARAM_TYPES)}")
         object.__setattr__(self, "type", kind)

@@ -49,7 +49,7 @@ def _point_numba_at_cache() -> None:
 _point_numba_at_cache()
 
 from numba import njit  # noqa: E402  (after the cache folder is chosen)
-from numba.core.event import Event, Listener, install_listener  # noqa: E402
+from numba.core.event import Event, Listener, install_listener  # noqa: E402  (likewise)
 
 #: Decorator for pixel kernels: nopython, cached, fastmath off (bit-exact coverage needs
 #: IEEE arithmetic), error model numpy (no Python exceptions for division by zero).

@@ -122,11 +122,11 @@ class VecTrack:
     """A vec3 channel: keys whose values are (x, y, z); one scalar track per component."""
 
     def __init__(self, keys: Sequence[Key], outside: str = "clamp") -> None:
-        if any(len(k.value) != 3 for k in keys):  # type: ignore[arg-type]
+        if any(len(k.value) != 3 for k in keys):  # type: ignore[arg-type]  # the script checker gives vec3 keys tuples
             raise ValueError("every key of a vec3 track needs a value [x, y, z]")
         self.keys = tuple(keys)
         self.tracks = tuple(
-            Track([replace(k, value=k.value[c]) for k in keys], outside)  # type: ignore[index]
+            Track([replace(k, value=k.value[c]) for k in keys], outside)  # type: ignore[index]  # tuples, checked above
             for c in range(3)
         )
 

@@ -35,7 +35,8 @@ def colour(value: Any, name: str) -> tuple[int, int, int]:
             return parse_colour(value)
         except ValueError as e:
             raise InputError(f"parameter {name}: {e}") from None
-    return tuple(int(c) for c in value)  # type: ignore[return-value]
+    red, green, blue = (int(c) for c in value)
+    return red, green, blue
 
 
 def require_range(effect: type[Effect] | Effect, palette_range: tuple[int, int], minimum: int) -> tuple[int, int]:

@@ -105,7 +105,10 @@ def test_frustum_skips_spheres_outside_and_keeps_those_touching():
     cam = Camera((0, -10, 0), (0, 0, 0), fov=90, near=1, far=100)
     fr = cam.frustum(640, 480)
     r, t = cam.world_to_camera()
-    to_cam = lambda p: r @ np.asarray(p, float) + t  # noqa: E731
+
+    def to_cam(p):
+        return r @ np.asarray(p, float) + t
+
     assert fr.sphere_visible(to_cam((0, 0, 0)), 1)
     assert not fr.sphere_visible(to_cam((0, -20, 0)), 1)  # behind
     assert not fr.sphere_visible(to_cam((0, 200, 0)), 1)  # past far

@@ -51,7 +51,7 @@ def test_terminal_progress_on_a_pipe_is_two_plain_lines():
 
 def test_terminal_progress_on_a_terminal_redraws_one_bar():
     out = io.StringIO()
-    out.isatty = lambda: True  # type: ignore[method-assign]
+    out.isatty = lambda: True  # type: ignore[method-assign]  # pretend to be a terminal
     bar = warmup.TerminalProgress(out, "demokit play", width=10)
     bar(1, 2, "tunnel 't'")
     bar(2, 2, "tunnel 't'")

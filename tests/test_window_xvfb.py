@@ -82,7 +82,10 @@ def x_display(request):
     env = dict(os.environ, DISPLAY=display)
     wm = subprocess.Popen(["openbox"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     request.addfinalizer(lambda: stop(wm))
-    ready = lambda: subprocess.run(["xdotool", "get_num_desktops"], env=env, capture_output=True).returncode == 0  # noqa: E731
+
+    def ready() -> bool:
+        return subprocess.run(["xdotool", "get_num_desktops"], env=env, capture_output=True).returncode == 0
+
     wait_for(ready, "openbox to manage the screen")
     return display
 
@@ -237,7 +240,10 @@ def test_the_first_run_shows_a_progress_bar_in_the_window_before_the_demo_starts
     player = Player(script, x_display)
     try:
         frame = np.array([90, 90, 110], np.uint8)  # the bar's frame: still empty while its one clip prepares
-        shows_bar = lambda: (player.screenshot()[SCREEN[1] // 2] == frame).all(axis=1).sum() > SCREEN[0] // 2  # noqa: E731
+
+        def shows_bar() -> bool:
+            return (player.screenshot()[SCREEN[1] // 2] == frame).all(axis=1).sum() > SCREEN[0] // 2
+
         wait_for(shows_bar, "the progress bar in the window")
         assert player.lines.empty(), "the demo started before its kernels were ready"
         (tmp_path / "go").touch()

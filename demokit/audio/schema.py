@@ -92,15 +92,15 @@ class AudioReader:
                 if name in f:
                     ch.error(f[name], f"{what}: {name!r} applies to 'keys', which is missing")
         low, high = self._range(f, what, spec, bounded=keys is None)
-        if len(ch.errors) != before or kind is None:
+        if len(ch.errors) != before or kind is None or gain is None or attack is None:
             return None
         analysis = self.analysis(f["audio"], what)
         if analysis is None:
             return None
         level = shaped(
             raw_level(analysis, kind, lo_hz, hi_hz),
-            float(gain),  # type: ignore[arg-type]
-            float(attack),  # type: ignore[arg-type]
+            float(gain),
+            float(attack),
             (PULSE_RELEASE if pulse else 0.0) if release is None else release,
         )
         return AudioTrack(level, low, high, tempo, start_beat, keys)

@@ -74,9 +74,9 @@ def rocket_to_yaml(project: files.RocketFile, demo: Demo | None, output: Path) -
             ):
                 notes.append(f"{track.name[:-2]}.x/.y/.z: components with different rows or types; left out")
                 continue
+            found = [p for p in parts if p is not None]  # all three, checked just above
             keys: list[tuple[int, Any, int]] = [
-                (k.row, [parts[c].keys[i].value for c in range(3)], k.type)  # type: ignore[union-attr]
-                for i, k in enumerate(track.keys)
+                (k.row, [found[c].keys[i].value for c in range(3)], k.type) for i, k in enumerate(track.keys)
             ]
             param = base
         else:
@@ -132,7 +132,7 @@ def _track_keys(track: Track, start_beat: float, rpb: int, name: str, notes: lis
             notes.append(f"{name}: a key at row {exact:g} moves to row {row}")
         if key.mode != "cubic" or i == len(track.keys) - 1:
             kind = KEY_TYPES.index(key.mode) if key.mode != "cubic" else 1
-            keys[row] = (float(key.value), kind)  # type: ignore[arg-type]
+            keys[row] = (float(key.value), kind)  # type: ignore[arg-type]  # a scalar Track's keys hold floats
             continue
         end = round((start_beat + track.keys[i + 1].time) * rpb)
         for r in range(row, max(end, row + 1)):

@@ -35,7 +35,7 @@ class FrameLog:
     @classmethod
     def from_environment(cls) -> FrameLog:
         path = os.environ.get(ENV)
-        return cls(open(path, "a", encoding="utf-8", buffering=1) if path else None)  # noqa: SIM115
+        return cls(open(path, "a", encoding="utf-8", buffering=1) if path else None)  # noqa: SIM115 - open for the player's lifetime
 
     def presented(self, player) -> None:
         if self.stream is not None:
