@@ -35,7 +35,10 @@ def colour(value: Any, name: str) -> tuple[int, int, int]:
             return parse_colour(value)
         except ValueError as e:
             raise InputError(f"parameter {name}: {e}") from None
-    red, green, blue = (int(c) for c in value)
+    parts = tuple(int(c) for c in value)
+    if len(parts) != 3:
+        raise InputError(f"parameter {name}: expected #rrggbb or [red, green, blue], got {len(parts)} numbers")
+    red, green, blue = parts
     return red, green, blue
 
 

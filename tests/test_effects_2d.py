@@ -192,6 +192,12 @@ def test_text_bad_colour_is_an_input_error():
         render(Text, {"ink": "#12"}, palette_range=(10, 13))
 
 
+@pytest.mark.parametrize("ink", [(255, 0), (255, 0, 0, 9)])
+def test_text_colour_of_other_than_three_numbers_is_an_input_error(ink):
+    with pytest.raises(InputError, match=f"parameter ink: .*got {len(ink)} numbers"):
+        render(Text, {"ink": ink}, palette_range=(10, 13))
+
+
 def test_image_stretch_shows_the_texture_exactly():
     effect, fb = _common.render_once(Image, {"fit": "stretch"}, size=(256, 256), palette_range=RANGE)
     assert np.array_equal(fb.pixels, effect.pixels)
