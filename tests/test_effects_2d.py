@@ -6,6 +6,7 @@ and for a property of its picture.
 """
 
 import hashlib
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -191,6 +192,12 @@ def test_text_bad_colour_is_an_input_error():
         render(Text, {"ink": "#12"}, palette_range=(10, 13))
 
 
+@pytest.mark.parametrize("ink", [(255, 0), (255, 0, 0, 9)])
+def test_text_colour_of_other_than_three_numbers_is_an_input_error(ink):
+    with pytest.raises(InputError, match=f"parameter ink: .*got {len(ink)} numbers"):
+        render(Text, {"ink": ink}, palette_range=(10, 13))
+
+
 def test_image_stretch_shows_the_texture_exactly():
     effect, fb = _common.render_once(Image, {"fit": "stretch"}, size=(256, 256), palette_range=RANGE)
     assert np.array_equal(fb.pixels, effect.pixels)
@@ -230,8 +237,8 @@ def test_transition_coverage_grows_from_nothing_to_everything(mode):
         _common.render_once(Transition, {"mode": mode, "amount": amount}, fb=fb, size=(80, 50), palette_range=(9, 9))
         covered.append(fb.pixels == 9)
     assert not covered[0].any() and covered[-1].all()
-    for a, b in zip(covered, covered[1:]):
-        assert np.all(b | ~a), "a covered pixel stays covered"
+    for before, after in pairwise(covered):
+        assert np.all(after | ~before), "a covered pixel stays covered"
     if mode.startswith("wipe") or mode in ("dissolve", "blinds"):
         assert covered[2].mean() == pytest.approx(0.5, abs=0.1 if mode == "blinds" else 0.03)
 

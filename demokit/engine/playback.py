@@ -64,6 +64,7 @@ def viewport_camera(vp: model.Viewport) -> Camera:
     """A camera for a VUE viewport line. Orthographic views (top, …, user) become a
     distant telephoto camera showing ``width`` world units across."""
     if vp.kind == "camera":
+        assert vp.target is not None, "every maker of a camera viewport gives it a target"
         return Camera(vp.position, vp.target, vp.roll, model.lens_to_fov(vp.lens or 50.0))
     width = vp.width if vp.width and vp.width > 0 else 100.0
     if vp.kind == "user":
@@ -101,9 +102,10 @@ class Playback:
         return (self._numbers[0], self._numbers[-1]) if self._numbers else (0, 0)
 
     def _frame_poses(self, frame: model.VueFrame) -> dict[tuple[str, int], tuple[Pose, model.Morph | None]]:
-        out: dict = {}
+        out: dict[tuple[str, int], tuple[Pose, model.Morph | None]] = {}
         seen: dict[str, int] = {}
-        for line in [*frame.transforms, *frame.morphs]:
+        lines: list[model.Transform | model.Morph] = [*frame.transforms, *frame.morphs]
+        for line in lines:
             k = seen.get(line.name, 0)
             seen[line.name] = k + 1
             out[line.name, k] = (
@@ -142,7 +144,7 @@ class Playback:
         for i, mesh in enumerate(scene.meshes):
             if mesh.name not in self._animated and not mesh.hidden:
                 out.objects.append(ObjectState(i, Pose.identity()))
-        out.lights = [_copy_light(l) for l in scene.lights]
+        out.lights = [_copy_light(light) for light in scene.lights]
         if not self._frames:
             return out
         a, b, s = self._bracket(frame)
@@ -196,8 +198,8 @@ class Playback:
 
     def _lights(self, fa: model.VueFrame, fb: model.VueFrame, s: float, lights: list[model.Light]) -> list[model.Light]:
         """ASC lights overridden (and extended) by the frame's light lines, by name."""
-        by_name = {l.name: i for i, l in enumerate(lights)}
-        other = {l.name: l for l in fb.lights}
+        by_name = {light.name: i for i, light in enumerate(lights)}
+        other = {light.name: light for light in fb.lights}
         for la in fa.lights:
             light = _lerp_light(la, other.get(la.name), s)
             if la.name in by_name:
@@ -208,14 +210,14 @@ class Playback:
         return lights
 
 
-def _copy_light(l: model.Light) -> model.Light:
+def _copy_light(light: model.Light) -> model.Light:
     return model.Light(
-        l.name,
-        np.asarray(l.position, float),
-        np.asarray(l.colour, float),
-        None if l.target is None else np.asarray(l.target, float),
-        l.hotspot,
-        l.falloff,
+        light.name,
+        np.asarray(light.position, float),
+        np.asarray(light.colour, float),
+        None if light.target is None else np.asarray(light.target, float),
+        light.hotspot,
+        light.falloff,
     )
 
 
