@@ -129,7 +129,9 @@ def player(
             p.step()
             ms.append((time.perf_counter() - t0) * 1000.0)
             cpu.append((time.process_time() - c0) * 1000.0)
-            p.clock.tick()
+            clock = p.clock
+            assert isinstance(clock, FixedClock)  # the clock_for above makes every clock
+            clock.tick()
         p.close()
     finally:
         display.close()

@@ -85,7 +85,9 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _fmt(v: float) -> str:
+def _fmt(v: float | str) -> str:
+    if isinstance(v, str):
+        return v
     return f"{v:.0f}" if float(v).is_integer() else f"{v:.3f}"
 
 

@@ -10,6 +10,7 @@ and make one numba call per batch.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -97,7 +98,7 @@ class _Batch:
 
     colors: np.ndarray
     attr: np.ndarray
-    kernel: object
+    kernel: Callable[..., int]
     tex: np.ndarray
     env: np.ndarray
     table: np.ndarray
