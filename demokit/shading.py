@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from demokit.jit import kernel
+
 
 def shaded_colours(palette: np.ndarray, levels: int, max_intensity: float = 1.0) -> np.ndarray:
     """Exact RGB shading: (levels, 256, 3) float, row l = colour × l/(levels-1) × max_intensity.
@@ -30,15 +32,31 @@ def nearest_indices(palette: np.ndarray, colours: np.ndarray, lo: int = 0, hi: i
     """For each RGB in ``colours`` (..., 3) the index in ``lo..hi`` of the nearest palette colour."""
     if not 0 <= lo <= hi <= 255:
         raise ValueError(f"palette range {lo}..{hi} outside 0..255")
-    cand = palette[lo : hi + 1].astype(np.float32)
-    flat = colours.reshape(-1, 3).astype(np.float32)
-    out = np.empty(len(flat), dtype=np.uint8)
-    step = 4096
-    for i in range(0, len(flat), step):
-        chunk = flat[i : i + step]
-        d = ((chunk[:, None, :] - cand[None, :, :]) ** 2).sum(axis=2)
-        out[i : i + step] = np.argmin(d, axis=1) + lo
-    return out.reshape(colours.shape[:-1])
+    cand = np.ascontiguousarray(palette[lo : hi + 1], dtype=np.float32)
+    flat = np.ascontiguousarray(colours.reshape(-1, 3), dtype=np.float32)
+    return (nearest_rows(flat, cand) + lo).astype(np.uint8).reshape(colours.shape[:-1])
+
+
+@kernel
+def nearest_rows(points: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    """For each row of ``points`` (n, 3) the index of the nearest row of ``centres`` (m, 3):
+    squared distance summed left to right in the arrays' own float type, the first index on
+    ties, so it picks exactly what numpy's broadcast-subtract-square-sum-argmin picks, without
+    its (n, m, 3) temporaries (the start-up cost of every shading table and texture palette)."""
+    out = np.empty(points.shape[0], dtype=np.int64)
+    for i in range(points.shape[0]):
+        best = np.inf
+        at = 0
+        for j in range(centres.shape[0]):
+            d0 = points[i, 0] - centres[j, 0]
+            d1 = points[i, 1] - centres[j, 1]
+            d2 = points[i, 2] - centres[j, 2]
+            d = d0 * d0 + d1 * d1 + d2 * d2
+            if d < best:
+                best = d
+                at = j
+        out[i] = at
+    return out
 
 
 def shade_table(

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from demokit import palette as pal
+from demokit import shading
 from demokit.shading import nearest_indices, shade_table, shaded_colours, table_error
 
 
@@ -65,3 +66,14 @@ def test_overbright_moves_towards_white():
 def test_nearest_indices_rejects_bad_range():
     with pytest.raises(ValueError, match="300"):
         nearest_indices(pal.grey(), np.zeros((1, 3)), 0, 300)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_nearest_rows_picks_what_the_numpy_formula_picks(dtype):
+    """The kernel replaced broadcast-subtract-square-sum-argmin: same index, ties included."""
+    rng = np.random.default_rng(7)
+    centres = rng.integers(0, 256, (97, 3)).astype(dtype)
+    centres[50] = centres[10]  # a tie: the first one wins
+    points = np.concatenate([rng.uniform(0, 255, (3000, 3)), centres[:20] + 0.5, centres[:20]]).astype(dtype)
+    expected = np.argmin(((points[:, None, :] - centres[None, :, :]) ** 2).sum(axis=2), axis=1)
+    assert np.array_equal(shading.nearest_rows(points, centres), expected)

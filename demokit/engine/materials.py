@@ -208,9 +208,8 @@ def _used_colours(textures: list[Texture]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _nearest(pal: np.ndarray, idx: np.ndarray, colours: np.ndarray) -> np.ndarray:
-    cand = pal[idx].astype(np.float64)
-    d = ((colours[:, None, :] - cand[None, :, :]) ** 2).sum(axis=2)
-    return idx[np.argmin(d, axis=1)].astype(np.uint8)
+    cand = np.ascontiguousarray(pal[idx], dtype=np.float64)
+    return idx[sh.nearest_rows(np.ascontiguousarray(colours, dtype=np.float64), cand)].astype(np.uint8)
 
 
 def _quantize(cols: np.ndarray, weights: np.ndarray, k: int, iterations: int = 10) -> np.ndarray:
@@ -223,8 +222,7 @@ def _quantize(cols: np.ndarray, weights: np.ndarray, k: int, iterations: int = 1
     k = min(k, len(uniq))
     centres = uniq[np.argsort(-w, kind="stable")[:k]].copy()
     for _ in range(iterations):
-        d = ((uniq[:, None, :] - centres[None, :, :]) ** 2).sum(axis=2)
-        near = np.argmin(d, axis=1)
+        near = sh.nearest_rows(uniq, centres)
         mass = np.bincount(near, weights=w, minlength=k)
         for c in range(3):
             s = np.bincount(near, weights=w * uniq[:, c], minlength=k)
