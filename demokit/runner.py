@@ -63,6 +63,8 @@ class Runner:
         for clip in demo.clips:
             try:
                 self.effects[clip.name] = self._setup(clip)
+            except InputErrors as e:  # a file the effect reads (a key file) reports all its mistakes
+                errors.extend(_fault(clip, "effect setup failed", err) for err in e.errors)
             except PLUGIN_FAULTS as e:  # a plugin's bug must name the clip, not crash the player
                 errors.append(_fault(clip, "effect setup failed", e))
         if errors:

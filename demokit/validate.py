@@ -54,8 +54,8 @@ def shown(node: Node) -> str:
 class Checker:
     """Typed reads from YAML nodes for one file, recording errors instead of raising."""
 
-    def __init__(self, file: str | Path) -> None:
-        self.source = str(file)
+    def __init__(self, file: str | Path | None) -> None:
+        self.source = None if file is None else str(file)
         self.errors: list[InputError] = []
 
     def error(self, node: Node, message: str) -> None:
@@ -72,7 +72,7 @@ class Checker:
         out: dict[str, Node] = {}
         for key, value in node.value:
             name = key.value if isinstance(key, ScalarNode) else None
-            if name not in known:
+            if name is None or name not in known:
                 self.error(
                     key,
                     f"unknown key {name if name is not None else shown(key)!r} in {what}"
@@ -126,15 +126,18 @@ class Checker:
             and (node.tag == _INT or (node.tag == _FLOAT and not integer))
             and ":" not in node.value
         )
+        if not ok:
+            self.error(node, f"{what}: expected {kind}, got {shown(node)}")
+            return None
         try:
-            value = yamlnodes.scalar(node) if ok else None
+            value = yamlnodes.scalar(node)
         except ValueError as e:
             self.error(node, f"{what}: expected {kind}, got {e}")
             return None
         if isinstance(value, int) and abs(value) > _LARGEST_EXACT:
             self.error(node, f"{what}: {node.value[:20]}… ({len(node.value)} digits) is too large for {kind}")
             return None
-        if not ok or not math.isfinite(value):
+        if not math.isfinite(value):
             self.error(node, f"{what}: expected {kind}, got {shown(node)}")
             return None
         if (lo is not None and value < lo) or (hi is not None and value > hi) or (above is not None and value <= above):
@@ -149,6 +152,29 @@ class Checker:
             self.error(node, f"{what}: {node.value} is out of range; expected {kind} {bounds}")
             return None
         return int(value) if integer else float(value)
+
+    def numbers(
+        self, node: Node, what: str, names: str = "x, y, z", *, lo: float | None = None, hi: float | None = None
+    ) -> tuple[float, ...] | None:
+        """A list of as many numbers as ``names`` has (``[x, y, z]``), each within ``lo..hi``."""
+        items = self.seq(node, what)
+        if items is None:
+            return None
+        if len(items) != len(names.split(",")):
+            self.error(node, f"{what}: expected [{names}], got {len(items)} values")
+            return None
+        values = [self.number(n, what, lo=lo, hi=hi) for n in items]
+        return None if None in values else tuple(v for v in values if v is not None)
+
+    def tcb(self, fields: dict[str, Node], what: str) -> Tcb | None:
+        """A key's tension, continuity and bias (-1..1) and eases (0..1); 0 where not given."""
+        values = [
+            self.number(fields[n], f"{what} {n}", lo=0.0 if n.startswith("ease") else -1.0, hi=1.0)
+            if n in fields
+            else 0.0
+            for n in Tcb.FIELDS
+        ]
+        return None if None in values else Tcb(*(v for v in values if v is not None))
 
     def string(self, node: Node, what: str) -> str | None:
         if not isinstance(node, ScalarNode) or node.tag == _NULL:
@@ -242,14 +268,7 @@ def _animatable(ch: Checker, node: Node, what: str, spec: Param) -> Any:
     """A float, int or vec3 value (what a key holds), within the declared range."""
     if spec.type != "vec3":
         return ch.number(node, what, lo=spec.min, hi=spec.max, integer=spec.type == "int")
-    items = ch.seq(node, what)
-    if items is None:
-        return None
-    if len(items) != 3:
-        ch.error(node, f"{what}: expected [x, y, z], got {len(items)} values")
-        return None
-    xyz = [ch.number(n, what, lo=spec.min, hi=spec.max) for n in items]
-    return None if None in xyz else tuple(xyz)
+    return ch.numbers(node, what, lo=spec.min, hi=spec.max)
 
 
 def _constant(ch: Checker, node: Node, what: str, spec: Param, folders: Sequence[Path], files: list[Path]) -> Any:
@@ -279,27 +298,23 @@ def _key(ch: Checker, node: Node, what: str, spec: Param, mode: str, local: Call
         if not 2 <= len(node.value) <= 3:
             ch.error(node, f"{what}: a key is [time, value] or [time, value, mode], got {len(node.value)} values")
             return None
-        parts = dict(zip(("at", "value", "mode"), node.value))
+        parts: dict[str, Node] | None = dict(zip(("at", "value", "mode"), node.value, strict=False))
     else:
         parts = ch.fields(node, what, KEY_FIELDS, required=("at", "value"))
-        if parts is None or "at" not in parts or "value" not in parts:
-            return None
+    if parts is None or "at" not in parts or "value" not in parts:
+        return None
     at = ch.time(parts["at"], f"{what} time")
     value = _animatable(ch, parts["value"], f"{what} value", spec)
-    if "mode" in parts:
-        mode = ch.choice(parts["mode"], f"{what} mode", MODES)
-    tcb = [
-        ch.number(parts[n], f"{what} {n}", lo=0.0 if n.startswith("ease") else -1.0, hi=1.0) if n in parts else 0.0
-        for n in Tcb.FIELDS
-    ]
-    if at is None or value is None or mode is None or None in tcb:
+    own_mode = ch.choice(parts["mode"], f"{what} mode", MODES) if "mode" in parts else mode
+    tcb = ch.tcb(parts, what)
+    if at is None or value is None or own_mode is None or tcb is None:
         return None
     try:
         time = local(at)
     except ValueError as e:
         ch.error(parts["at"], f"{what} time: {e}")
         return None
-    return Key(time, value, mode, Tcb(*tcb))
+    return Key(time, value, own_mode, tcb)
 
 
 def _track(
@@ -316,8 +331,9 @@ def _track(
     if not items:
         ch.error(parts["keys"], f"{what} keys: a track needs at least one key")
         return None
-    keys = [_key(ch, n, f"{what} key {i + 1}", spec, mode, local) for i, n in enumerate(items)]
-    if None in keys:
+    read = [_key(ch, n, f"{what} key {i + 1}", spec, mode, local) for i, n in enumerate(items)]
+    keys = [k for k in read if k is not None]
+    if len(keys) < len(read):
         return None
     for i in range(1, len(keys)):
         if keys[i].time <= keys[i - 1].time:

@@ -125,7 +125,10 @@ def test_no_yaml_tag_runs_code(tmp_path, capsys):
 def test_key_file_numbers_and_frames_are_bounded(tmp_path, capsys):
     keys = tmp_path / "cam.keys"
     for body, message in [
-        (f"camera:\n  position: [0, -10, {BIG}]\n  target: [0, 0, 0]\n", "2:22: camera position: expected a finite"),
+        (
+            f"camera:\n  position: [0, -10, {BIG}]\n  target: [0, 0, 0]\n",
+            "2:22: camera position: 99999999999999999999… (400 digits) is too large",
+        ),
         ("camera:\n  position: [0, -10, !!float x]\n  target: [0, 0, 0]\n", "(not a valid !!float)"),
         ("frames: [0, 5000000]\ncamera:\n  position: [0, -10, 0]\n  target: [0, 0, 0]\n", "more than 100000 frames"),
         (

@@ -31,10 +31,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
+from yaml.nodes import MappingNode, Node, SequenceNode
 
 from demokit import quaternion, spline, yamlnodes
-from demokit.errors import InputError
+from demokit.errors import InputError, InputErrors
 from demokit.formats._io import read_bytes
 from demokit.formats.model import (
     MAX_COORDINATE,
@@ -47,7 +47,7 @@ from demokit.formats.model import (
     camera_problem,
     fov_to_lens,
 )
-from demokit.validate import shown
+from demokit.validate import Checker
 
 KEY_FIELDS = ("frame", "time", "value", *spline.Tcb.FIELDS)
 ROTATION_FIELDS = ("frame", "time", "axis", "angle", *spline.Tcb.FIELDS)
@@ -61,104 +61,91 @@ DEFAULT_HOTSPOT, DEFAULT_FALLOFF = 30.0, 45.0
 MAX_NUMBER = MAX_COORDINATE
 
 
-class _Doc:
-    """Reads typed values out of composed YAML nodes, with line/column in every error."""
+class _Reader:
+    """Typed key-file values read through the script :class:`~demokit.validate.Checker`:
+    every mistake is recorded at its node, and ``None`` stands in for a value that had one."""
 
     def __init__(self, file: str | Path | None):
-        self.file = file
+        self.ch = Checker(file)
         self.fps: float | None = None
+        self.fps_given = False
 
-    def fail(self, node: Node, message: str) -> InputError:
-        return InputError(message, self.file, node.start_mark.line + 1, node.start_mark.column + 1)
+    def number(self, node: Node, what: str, lo: float = -MAX_NUMBER, hi: float = MAX_NUMBER) -> float | None:
+        return self.ch.number(node, what, lo=lo, hi=hi)
 
-    def mapping(self, node: Node, fields: tuple[str, ...] | None, what: str) -> dict[str, Node]:
-        if not isinstance(node, MappingNode):
-            raise self.fail(node, f"{what}: expected a mapping (name: value lines)")
-        out: dict[str, Node] = {}
-        for k, v in node.value:
-            if not isinstance(k, ScalarNode):
-                raise self.fail(k, f"{what}: keys must be plain names")
-            if fields is not None and k.value not in fields:
-                raise self.fail(k, f"{what}: unknown field {k.value!r}, expected one of: {', '.join(fields)}")
-            if k.value in out:
-                raise self.fail(k, f"{what}: {k.value!r} given twice")
-            out[k.value] = v
-        return out
+    def vector(self, node: Node, what: str) -> np.ndarray | None:
+        xyz = self.ch.numbers(node, what, lo=-MAX_NUMBER, hi=MAX_NUMBER)
+        return None if xyz is None else np.array(xyz)
 
-    def number(self, node: Node, what: str, lo: float = -math.inf, hi: float = math.inf) -> float:
-        try:
-            value = yamlnodes.scalar(node) if isinstance(node, ScalarNode) else None
-        except ValueError as e:
-            raise self.fail(node, f"{what}: expected a number, got {e}") from None
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not abs(value) <= MAX_NUMBER:
-            raise self.fail(node, f"{what}: expected a finite number within ±{MAX_NUMBER:g}, got {shown(node)}")
-        if not lo <= value <= hi:
-            raise self.fail(node, f"{what}: {value:g} is outside {lo:g}..{hi:g}")
-        return float(value)
+    def value(self, node: Node, size: int, what: str) -> np.ndarray | float | None:
+        return self.vector(node, what) if size > 1 else self.number(node, what)
 
-    def vector(self, node: Node, n: int, what: str) -> np.ndarray:
-        if not isinstance(node, SequenceNode) or len(node.value) != n:
-            raise self.fail(node, f"{what}: expected a list of {n} numbers, got {shown(node)}")
-        return np.array([self.number(v, what) for v in node.value])
-
-    def track(self, node: Node, size: int, what: str) -> spline.TcbTrack:
+    def track(self, node: Node, size: int, what: str) -> spline.TcbTrack | None:
         """A constant (number or vector) or a list of keys with ``value``."""
         if not isinstance(node, SequenceNode) or (node.value and not isinstance(node.value[0], MappingNode)):
-            value = self.vector(node, size, what) if size > 1 else self.number(node, what)
-            return spline.TcbTrack([spline.TcbKey(0.0, value)])
-        keys = []
+            value = self.value(node, size, what)
+            return None if value is None else spline.TcbTrack([spline.TcbKey(0.0, value)])
+        keys: list[spline.TcbKey | None] = []
         for k in self._key_nodes(node, what):
-            f = self.mapping(k, KEY_FIELDS, f"{what} key")
-            if "value" not in f:
-                raise self.fail(k, f"{what} key: needs a value")
-            value = (
-                self.vector(f["value"], size, f"{what} value") if size > 1 else self.number(f["value"], f"{what} value")
-            )
-            keys.append(spline.TcbKey(self._time(k, f, what), value, self._tcb(f, what)))
-        return spline.TcbTrack(self._increasing(keys, node, what))
+            f = self.ch.fields(k, f"{what} key", KEY_FIELDS, required=("value",))
+            if f is None:
+                keys.append(None)
+                continue
+            value = self.value(f["value"], size, f"{what} value") if "value" in f else None
+            keys.append(self._key(k, f, what, value))
+        ordered = self._increasing(keys, node, what)
+        return None if ordered is None else spline.TcbTrack(ordered)
 
-    def rotation(self, node: Node, what: str) -> spline.RotationTrack:
-        keys, axes = [], []
+    def rotation(self, node: Node, what: str) -> spline.RotationTrack | None:
+        keys: list[spline.TcbKey | None] = []
+        axes: list[np.ndarray | None] = []
         for k in self._key_nodes(node, what):
-            f = self.mapping(k, ROTATION_FIELDS, f"{what} key")
-            for needed in ("axis", "angle"):
-                if needed not in f:
-                    raise self.fail(k, f"{what} key: needs {needed}")
-            axis = self.vector(f["axis"], 3, f"{what} axis")
-            if not np.linalg.norm(axis) > 0:
-                raise self.fail(f["axis"], f"{what} axis: must not be [0, 0, 0]")
-            angle = math.radians(self.number(f["angle"], f"{what} angle"))
-            keys.append(spline.TcbKey(self._time(k, f, what), angle, self._tcb(f, what)))
+            f = self.ch.fields(k, f"{what} key", ROTATION_FIELDS, required=("axis", "angle"))
+            if f is None:
+                keys.append(None)
+                continue
+            axis = self.vector(f["axis"], f"{what} axis") if "axis" in f else None
+            if axis is not None and not np.linalg.norm(axis) > 0:
+                self.ch.error(f["axis"], f"{what} axis: must not be [0, 0, 0]")
+                axis = None
+            angle = self.number(f["angle"], f"{what} angle") if "angle" in f else None
+            keys.append(self._key(k, f, what, None if angle is None else math.radians(angle)))
             axes.append(axis)
-        self._increasing(keys, node, what)
-        return spline.RotationTrack(keys, axes)
+        ordered, known = self._increasing(keys, node, what), [a for a in axes if a is not None]
+        return None if ordered is None or len(known) < len(axes) else spline.RotationTrack(ordered, known)
+
+    def _key(self, key: Node, f: dict[str, Node], what: str, value: np.ndarray | float | None) -> spline.TcbKey | None:
+        time, tcb = self._time(key, f, what), self.ch.tcb(f, what)
+        if time is None or tcb is None or value is None:
+            return None
+        return spline.TcbKey(time, value, tcb)
 
     def _key_nodes(self, node: Node, what: str) -> list[Node]:
         if not isinstance(node, SequenceNode) or not node.value:
-            raise self.fail(node, f"{what}: expected a list of keys ({{frame: N, ...}})")
+            self.ch.error(node, f"{what}: expected a list of keys ({{frame: N, ...}})")
+            return []
         return node.value
 
-    def _time(self, key: Node, f: dict[str, Node], what: str) -> float:
+    def _time(self, key: Node, f: dict[str, Node], what: str) -> float | None:
         if ("frame" in f) == ("time" in f):
-            raise self.fail(key, f"{what} key: give exactly one of frame (a frame number) or time (seconds)")
+            self.ch.error(key, f"{what} key: give exactly one of frame (a frame number) or time (seconds)")
+            return None
         if "frame" in f:
             return self.number(f["frame"], f"{what} frame", 0.0)
-        if self.fps is None:
-            raise self.fail(f["time"], f"{what} key: time in seconds needs fps: at the top of the file")
-        return self.number(f["time"], f"{what} time", 0.0) * self.fps
+        seconds = self.number(f["time"], f"{what} time", 0.0)
+        if self.fps is None and not self.fps_given:
+            self.ch.error(f["time"], f"{what} key: time in seconds needs fps: at the top of the file")
+        return None if seconds is None or self.fps is None else seconds * self.fps
 
-    def _tcb(self, f: dict[str, Node], what: str) -> spline.Tcb:
-        def field(name: str) -> float:
-            lo = 0.0 if name.startswith("ease") else -1.0
-            return self.number(f[name], f"{what} {name}", lo, 1.0) if name in f else 0.0
-
-        return spline.Tcb(*(field(n) for n in spline.Tcb.FIELDS))
-
-    def _increasing(self, keys: list[spline.TcbKey], node: Node, what: str) -> list[spline.TcbKey]:
-        for a, b, n in zip(keys, keys[1:], node.value[1:]):
-            if b.time <= a.time:
-                raise self.fail(n, f"{what}: key at frame {b.time:g} does not come after frame {a.time:g}")
-        return keys
+    def _increasing(self, read: list[spline.TcbKey | None], node: Node, what: str) -> list[spline.TcbKey] | None:
+        """The keys when every one was read and their frames increase, else None (errors recorded)."""
+        keys = [k for k in read if k is not None]
+        if not keys or len(keys) < len(read):
+            return None
+        late = [(a, b, n) for a, b, n in zip(keys, keys[1:], node.value[1:], strict=False) if b.time <= a.time]
+        for a, b, n in late:
+            self.ch.error(n, f"{what}: key at frame {b.time:g} does not come after frame {a.time:g}")
+        return None if late else keys
 
 
 @dataclass
@@ -182,46 +169,60 @@ def parse_keyfile(text: str, file: str | Path | None = None, fps: float | None =
     """The VUE (VERSION 201) for the key file's text; ``file`` names it in errors.
 
     ``fps`` (the command line's ``--fps``) converts ``time:`` keys to frames and wins
-    over the file's own ``fps:``.
+    over the file's own ``fps:``. A bad file raises :class:`InputErrors` with every mistake.
     """
-    doc = _Doc(file)
-    root = yamlnodes.compose(text, file, "not valid YAML")
+    doc = _Reader(file)
+    ch = doc.ch
+    try:
+        root = yamlnodes.compose(text, file, "not valid YAML")
+    except InputError as e:
+        raise InputErrors([e]) from None
     if root is None:
-        raise InputError("the key file is empty: it needs at least a camera", file)
-    top = doc.mapping(root, TOP_FIELDS, "key file")
+        raise InputErrors([InputError("the key file is empty: it needs at least a camera", file)])
+    top = ch.fields(root, "key file", TOP_FIELDS, required=("camera",)) or {}
+    doc.fps_given = "fps" in top
     if "fps" in top:
-        doc.fps = doc.number(top["fps"], "fps", 1e-6)
+        doc.fps = ch.number(top["fps"], "fps", above=0, hi=MAX_NUMBER)
     if fps is not None:
         doc.fps = fps
-    if "camera" not in top:
-        raise doc.fail(root, "key file: needs a camera (position and target keys)")
-    cam = doc.mapping(top["camera"], CAMERA_FIELDS, "camera")
-    for needed in ("position", "target"):
-        if needed not in cam:
-            raise doc.fail(top["camera"], f"camera: needs {needed}")
+    cam = (
+        ch.fields(top["camera"], "camera", CAMERA_FIELDS, required=("position", "target")) if "camera" in top else None
+    )
+    cam = cam or {}
     if "lens" in cam and "fov" in cam:
-        raise doc.fail(cam["fov"], "camera: give lens (mm) or fov (degrees), not both")
-    c_pos, c_tgt = doc.track(cam["position"], 3, "camera position"), doc.track(cam["target"], 3, "camera target")
-    c_roll = doc.track(cam["roll"], 1, "camera roll") if "roll" in cam else None
-    c_lens = doc.track(cam["lens"], 1, "camera lens") if "lens" in cam else None
-    c_fov = doc.track(cam["fov"], 1, "camera fov") if "fov" in cam else None
-    named = {k: doc.mapping(top[k], None, k).items() if k in top else () for k in ("objects", "lights")}
-    objects = [_object(doc, name, node) for name, node in named["objects"]]
-    lights = [_light(doc, name, node) for name, node in named["lights"]]
-    tracks = [c_pos, c_tgt, c_roll, c_lens, c_fov] + [t for o in objects for t in (o.position, o.rotation, o.scale)]
+        ch.error(cam["fov"], "camera: give lens (mm) or fov (degrees), not both")
+    camera = {k: doc.track(cam[k], 3 if k in ("position", "target") else 1, f"camera {k}") for k in cam}
+    named = {k: (ch.mapping(top[k], k) or []) if k in top else [] for k in ("objects", "lights")}
+    objects = [_object(doc, name, node) for name, _, node in named["objects"]]
+    lights = [_light(doc, name, node) for name, _, node in named["lights"]]
+    span = ch.numbers(top["frames"], "frames", "first, last", lo=0, hi=MAX_NUMBER) if "frames" in top else None
+    if span is not None and (span[1] < span[0] or not all(v == round(v) for v in span)):
+        ch.error(top["frames"], f"frames: expected [first, last] with 0 <= first <= last, got {list(span)}")
+    if ch.errors:
+        raise InputErrors(ch.errors)
+    return _evaluate(ch, top, root, camera, [o for o in objects if o], [li for li in lights if li], span)
+
+
+def _evaluate(
+    ch: Checker,
+    top: dict[str, Node],
+    root: Node,
+    camera: dict[str, spline.TcbTrack | None],
+    objects: list[_Object],
+    lights: list[_LightPath],
+    span: tuple[float, ...] | None,
+) -> Vue:
+    """Every frame of a key file whose values all checked out."""
+    c_pos, c_tgt, c_roll, c_lens, c_fov = (camera.get(k) for k in CAMERA_FIELDS)
+    assert c_pos is not None and c_tgt is not None  # required keys, checked
+    tracks = [*camera.values()] + [t for o in objects for t in (o.position, o.rotation, o.scale)]
     tracks += [t for light in lights for t in light.tracks()]
     last = max(float(t.times[-1]) for t in tracks if t is not None)
-    first, final = 0, int(math.ceil(last))
-    if "frames" in top:
-        span = doc.vector(top["frames"], 2, "frames")
-        if span[1] < span[0] or span[0] < 0 or not np.array_equal(span, np.round(span)):
-            raise doc.fail(
-                top["frames"], f"frames: expected [first, last] with 0 <= first <= last, got {span.tolist()}"
-            )
-        first, final = int(span[0]), int(span[1])
+    first, final = (int(span[0]), int(span[1])) if span else (0, int(math.ceil(last)))
     if final - first >= MAX_FRAMES:
-        where = top["frames"] if "frames" in top else root
-        raise doc.fail(where, f"frames {first} to {final}: more than {MAX_FRAMES} frames")
+        where = top.get("frames", root)
+        ch.error(where, f"frames {first} to {final}: more than {MAX_FRAMES} frames")
+        raise InputErrors(ch.errors)
     vue = Vue(version=201)
     for n in range(first, final + 1):
         frame = VueFrame(n, [o.transform(n) for o in objects])
@@ -231,20 +232,28 @@ def parse_keyfile(text: str, file: str | Path | None = None, fps: float | None =
         frame.viewport = Viewport("camera", position, target, float(c_roll(n)) if c_roll else 0.0, lens)
         problem = camera_problem(position, target, lens)
         if problem is not None:
-            raise doc.fail(top["camera"], f"camera at frame {n}: {problem}")
+            ch.error(top["camera"], f"camera at frame {n}: {problem}")
+            raise InputErrors(ch.errors)
         vue.frames.append(frame)
     return vue
 
 
-def _object(doc: _Doc, name: str, node: Node) -> _Object:
-    f = doc.mapping(node, OBJECT_FIELDS, f'object "{name}"')
-    return _Object(
-        name,
-        doc.track(f["position"], 3, f'object "{name}" position') if "position" in f else None,
-        doc.rotation(f["rotation"], f'object "{name}" rotation') if "rotation" in f else None,
-        doc.track(f["scale"], 3, f'object "{name}" scale') if "scale" in f else None,
-        doc.vector(f["pivot"], 3, f'object "{name}" pivot') if "pivot" in f else np.zeros(3),
-    )
+def _object(doc: _Reader, name: str, node: Node) -> _Object | None:
+    what = f'object "{name}"'
+    f = doc.ch.fields(node, what, OBJECT_FIELDS)
+    if f is None:
+        return None
+    position = doc.track(f["position"], 3, f"{what} position") if "position" in f else None
+    rotation = doc.rotation(f["rotation"], f"{what} rotation") if "rotation" in f else None
+    scale = doc.track(f["scale"], 3, f"{what} scale") if "scale" in f else None
+    pivot = doc.vector(f["pivot"], f"{what} pivot") if "pivot" in f else np.zeros(3)
+    if any(
+        f.get(k) is not None and v is None
+        for k, v in zip(OBJECT_FIELDS, (position, rotation, scale, pivot), strict=True)
+    ):
+        return None
+    assert pivot is not None
+    return _Object(name, position, rotation, scale, pivot)
 
 
 @dataclass
@@ -268,21 +277,20 @@ class _LightPath:
         return light
 
 
-def _light(doc: _Doc, name: str, node: Node) -> _LightPath:
-    f = doc.mapping(node, LIGHT_FIELDS, f'light "{name}"')
-    if "position" not in f:
-        raise doc.fail(node, f'light "{name}": needs position')
+def _light(doc: _Reader, name: str, node: Node) -> _LightPath | None:
+    what = f'light "{name}"'
+    f = doc.ch.fields(node, what, LIGHT_FIELDS, required=("position",))
+    if f is None:
+        return None
     if "colour" in f and "color" in f:
-        raise doc.fail(f["color"], f'light "{name}": colour given twice (colour and color)')
-    colour = f.get("colour", f.get("color"))
-    track = lambda key, size: doc.track(f[key], size, f'light "{name}" {key}') if key in f else None  # noqa: E731
+        doc.ch.error(f["color"], f"{what}: colour given twice (colour and color)")
+    given = {"colour" if k == "color" else k: v for k, v in f.items()}
+    tracks = {k: doc.track(v, 1 if k in ("hotspot", "falloff") else 3, f"{what} {k}") for k, v in given.items()}
+    position = tracks.get("position")
+    if position is None or any(t is None for t in tracks.values()):
+        return None
     return _LightPath(
-        name,
-        doc.track(f["position"], 3, f'light "{name}" position'),
-        doc.track(colour, 3, f'light "{name}" colour') if colour is not None else None,
-        track("target", 3),
-        track("hotspot", 1),
-        track("falloff", 1),
+        name, position, tracks.get("colour"), tracks.get("target"), tracks.get("hotspot"), tracks.get("falloff")
     )
 
 
