@@ -36,10 +36,9 @@ def click_track(tmp_path) -> tuple[Path, np.ndarray]:
     return write_wav(tmp_path / "music.wav", samples), times
 
 
-def script(tmp_path: Path, body: str, music: str = "music: music.wav\n") -> Path:
-    path = tmp_path / "demo.yaml"
-    path.write_text(music + "tempo: {bpm: 120}\n" + body)
-    return path
+def script(body: str, music: str = "music: music.wav\n") -> str:
+    """A script at 120 bpm with ``music`` and ``body``."""
+    return music + "tempo: {bpm: 120}\n" + body
 
 
 def plasma(params: str, end: str = "4") -> str:
@@ -51,28 +50,29 @@ def values(demo, t: float) -> dict:
     return clip.values(demo.tempo.beats(t))
 
 
-def test_a_band_source_follows_the_sine_mapped_onto_its_range(tmp_path, sine):
-    demo = load_demo(script(tmp_path, plasma("{speed: {audio: band, from: 800, to: 1250, range: [2, 6]}}")))
+def test_a_band_source_follows_the_sine_mapped_onto_its_range(sine, write_script):
+    demo = load_demo(write_script(script(plasma("{speed: {audio: band, from: 800, to: 1250, range: [2, 6]}}"))))
     assert values(demo, 1.0)["speed"] == pytest.approx(2.0, abs=0.04)
     assert values(demo, 3.0)["speed"] == pytest.approx(6.0, abs=0.2)
     assert values(demo, 2.0 - 3 * FRAME)["speed"] < 2.1 < values(demo, 2.0 + 3 * FRAME)["speed"]
     assert demo.audio is not None
 
 
-def test_values_between_frames_are_interpolated(tmp_path, sine):
-    demo = load_demo(script(tmp_path, plasma("{speed: {audio: rms}}")))
+def test_values_between_frames_are_interpolated(sine, write_script):
+    demo = load_demo(write_script(script(plasma("{speed: {audio: rms}}"))))
     k = int(2.0 * FRAME_RATE)
     a, b = (values(demo, i * FRAME)["speed"] for i in (k, k + 1))
     assert values(demo, (k + 0.25) * FRAME)["speed"] == pytest.approx(a + 0.25 * (b - a), rel=1e-9)
 
 
-def test_gain_is_clipped_and_release_smooths(tmp_path, sine):
+def test_gain_is_clipped_and_release_smooths(sine, write_script):
     demo = load_demo(
-        script(
-            tmp_path,
-            "clips:\n"
-            "  - {effect: plasma, start: 0, end: 4, params: {speed: {audio: treble, gain: 1000}, "
-            "scale: {audio: band, from: 800, to: 1250, attack: 0.5}}}\n",
+        write_script(
+            script(
+                "clips:\n"
+                "  - {effect: plasma, start: 0, end: 4, params: {speed: {audio: treble, gain: 1000}, "
+                "scale: {audio: band, from: 800, to: 1250, attack: 0.5}}}\n",
+            )
         )
     )
     assert values(demo, 3.0)["speed"] <= 1.0
@@ -80,44 +80,46 @@ def test_gain_is_clipped_and_release_smooths(tmp_path, sine):
     assert values(demo, 2.5)["scale"] == pytest.approx(1 - np.exp(-1), abs=0.05)
 
 
-def test_keys_are_added_on_top(tmp_path, sine):
+def test_keys_are_added_on_top(sine, write_script):
     demo = load_demo(
-        script(
-            tmp_path, plasma("{speed: {audio: band, from: 800, to: 1250, range: [0, 1], keys: [[0b, 10], [8b, 20]]}}")
+        write_script(
+            script(plasma("{speed: {audio: band, from: 800, to: 1250, range: [0, 1], keys: [[0b, 10], [8b, 20]]}}"))
         )
     )
     assert values(demo, 1.0)["speed"] == pytest.approx(10 + 1.0 * 10 / 4 * 2 / 2, abs=0.05)
     assert values(demo, 3.0)["speed"] == pytest.approx(10 + 3.0 * 2 * 10 / 8 + 1.0, abs=0.05)
 
 
-def test_a_vec3_parameter_lerps_between_two_points(tmp_path, sine):
-    path = script(
-        tmp_path,
-        "clips:\n  - effect: envmap\n    start: 0\n    end: 4\n    params:\n"
-        "      position: {audio: band, from: 800, to: 1250, range: [[0, 0, 4], [1, 2, 6]]}\n",
+def test_a_vec3_parameter_lerps_between_two_points(sine, write_script):
+    path = write_script(
+        script(
+            "clips:\n  - effect: envmap\n    start: 0\n    end: 4\n    params:\n"
+            "      position: {audio: band, from: 800, to: 1250, range: [[0, 0, 4], [1, 2, 6]]}\n",
+        )
     )
     demo = load_demo(path)
     assert values(demo, 1.0)["position"] == pytest.approx((0, 0, 4), abs=0.02)
     assert values(demo, 3.0)["position"] == pytest.approx((1, 2, 6), abs=0.05)
 
 
-def test_onset_pulses_decay_with_their_release(tmp_path, click_track):
+def test_onset_pulses_decay_with_their_release(click_track, write_script):
     path, times = click_track
-    demo = load_demo(script(tmp_path, plasma("{speed: {audio: onset, release: 0.1}}", end="10")))
+    demo = load_demo(write_script(script(plasma("{speed: {audio: onset, release: 0.1}}", end="10"))))
     before, onset = demo.audio.onsets[2:4].tolist()
     assert values(demo, onset)["speed"] == pytest.approx(1.0)
     assert values(demo, onset + 0.1)["speed"] == pytest.approx(np.exp(-1), abs=0.05)
     assert values(demo, onset - 0.1)["speed"] == pytest.approx(np.exp(-(onset - 0.1 - before) / 0.1), abs=0.01)
 
 
-def test_flashes_on_onsets_and_markers_on_beats(tmp_path, click_track):
+def test_flashes_on_onsets_and_markers_on_beats(click_track, write_script):
     path, times = click_track
     demo = load_demo(
-        script(
-            tmp_path,
-            plasma("{}", end="10")
-            + 'palette_events:\n  - {flash: "#ffffff", on: onsets, start: 2, end: 6, decay: 1b, range: [0, 127]}\n'
-            + "markers:\n  intro: 0\n  beat: {on: beats, start: 4, length: 2}\n",
+        write_script(
+            script(
+                plasma("{}", end="10")
+                + 'palette_events:\n  - {flash: "#ffffff", on: onsets, start: 2, end: 6, decay: 1b, range: [0, 127]}\n'
+                + "markers:\n  intro: 0\n  beat: {on: beats, start: 4, length: 2}\n",
+            )
         )
     )
     inside = times[(times >= 2) & (times < 6)]
@@ -130,9 +132,9 @@ def test_flashes_on_onsets_and_markers_on_beats(tmp_path, click_track):
     assert ("intro", 0.0) in demo.markers
 
 
-def test_a_script_without_audio_never_analyses(tmp_path, sine, monkeypatch):
+def test_a_script_without_audio_never_analyses(sine, monkeypatch, write_script):
     monkeypatch.setattr(cache, "analysis", lambda path: pytest.fail("analysed"))
-    assert load_demo(script(tmp_path, plasma("{speed: 2}"))).audio is None
+    assert load_demo(write_script(script(plasma("{speed: 2}")))).audio is None
 
 
 @pytest.mark.parametrize(
@@ -211,21 +213,21 @@ def test_a_script_without_audio_never_analyses(tmp_path, sine, monkeypatch):
         ),
     ],
 )
-def test_audio_mistakes_are_one_line_each(tmp_path, sine, capsys, body, music, expected):
-    path = script(tmp_path, body, "music: music.wav\n" if music is None else music)
+def test_audio_mistakes_are_one_line_each(tmp_path, sine, capsys, body, music, expected, write_script):
+    path = write_script(script(body, "music: music.wav\n" if music is None else music))
     assert main(["check", str(path)]) == 1
     assert capsys.readouterr().err.strip().splitlines() == [f"{tmp_path}/{expected}"]
 
 
-def test_music_that_cannot_be_analysed_is_reported_at_the_music_line(tmp_path, capsys):
+def test_music_that_cannot_be_analysed_is_reported_at_the_music_line(tmp_path, capsys, write_script):
     (tmp_path / "music.wav").write_bytes(b"RIFF....WAVEjunk")
-    path = script(tmp_path, plasma("{speed: {audio: bass}, scale: {audio: rms}}"))
+    path = write_script(script(plasma("{speed: {audio: bass}, scale: {audio: rms}}")))
     assert main(["check", str(path)]) == 1
     (line,) = capsys.readouterr().err.strip().splitlines()
     assert line.startswith(f"{path}:1:8: music: cannot analyse it for audio tracks: cannot decode music.wav")
 
 
-def test_analyse_prints_the_tempo_and_first_beats(tmp_path, click_track, capsys):
+def test_analyse_prints_the_tempo_and_first_beats(click_track, capsys):
     path, times = click_track  # 125 BPM from 0.5 s: the grid's first beat is at 0.02 s
     assert main(["analyse", str(path), "--beats", "3"]) == 0
     out = capsys.readouterr().out.splitlines()
@@ -251,10 +253,12 @@ def test_the_documented_audio_example_loads(tmp_path):
     assert len(demo.palette_events) > 10 and any(name == "hit 1" for name, _ in demo.markers)
 
 
-def test_an_audio_track_pickles_for_worker_processes(tmp_path, sine):
+def test_an_audio_track_pickles_for_worker_processes(sine, write_script):
     import pickle
 
-    demo = load_demo(script(tmp_path, plasma("{speed: {audio: band, from: 800, to: 1250, keys: [[0b, 1], [4b, 2]]}}")))
+    demo = load_demo(
+        write_script(script(plasma("{speed: {audio: band, from: 800, to: 1250, keys: [[0b, 1], [4b, 2]]}}")))
+    )
     track = demo.clips[0].params["speed"]
     copy = pickle.loads(pickle.dumps(track))
     assert [copy(b) for b in (1.0, 4.5, 6.0)] == [track(b) for b in (1.0, 4.5, 6.0)]

@@ -153,14 +153,14 @@ def test_key_file_numbers_and_frames_are_bounded(tmp_path, capsys):
     ],
     ids=["tag", "digits", "nesting"],
 )
-def test_the_players_error_box_shows_the_position(tmp_path, bad, where):
+def test_the_players_error_box_shows_the_position(write_script, bad, where):
     """The player shows what a failed reload raised; positioned errors make it point at the spot."""
-    from test_player import SCRIPT, headless, write_script
+    from test_player import SCRIPT, headless, with_bar
 
-    script = write_script(tmp_path / "demo.yaml")
+    script = write_script(with_bar())
     player, lines = headless(script)
     player.step()
-    write_script(script, text=SCRIPT.replace(bad, where, 1))
+    write_script(with_bar(text=SCRIPT.replace(bad, where, 1)))
     player.step()
     assert player.errors and all(re.match(rf"{re.escape(str(script))}:\d+:\d+: ", e) for e in player.errors), (
         player.errors

@@ -29,11 +29,9 @@ clips:
 
 
 @pytest.fixture
-def script(tmp_path):
+def script(tmp_path, write_script):
     write_tone(tmp_path / "song.wav", seconds=3.0)
-    path = tmp_path / "demo.yaml"
-    path.write_text(SCRIPT.replace("MUSIC", "music: song.wav"))
-    return path
+    return write_script(SCRIPT.replace("MUSIC", "music: song.wav"))
 
 
 def frames_of(folder: Path) -> list[Path]:

@@ -25,10 +25,8 @@ markers:
 
 
 @pytest.fixture
-def demo(tmp_path):
-    path = tmp_path / "demo.yaml"
-    path.write_text(SCRIPT)
-    return load_demo(path)
+def demo(write_script):
+    return load_demo(write_script(SCRIPT))
 
 
 def test_a_marker_name_is_a_time(demo):

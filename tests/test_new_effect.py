@@ -43,6 +43,7 @@ def run(*args, cwd=None):
     return subprocess.run(args, capture_output=True, text=True, cwd=cwd, env=env, timeout=300)
 
 
+@pytest.mark.slow
 def test_pip_install_lists_it_and_its_test_passes(tmp_path):
     name = "nefx_selftest"
     target = tmp_path / "demokit-nefx-selftest"

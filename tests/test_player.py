@@ -3,7 +3,6 @@
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -30,15 +29,14 @@ palette_events:
 """
 
 
-def write_script(path: Path, index: int = 200, text: str = SCRIPT) -> Path:
-    path.write_text(text.replace("INDEX", str(index)))
-    os.utime(path, ns=(path.stat().st_mtime_ns + 10**9,) * 2)  # a save always looks newer
-    return path
+def with_bar(index: int = 200, text: str = SCRIPT) -> str:
+    """The test script with its bar drawn in palette index ``index``."""
+    return text.replace("INDEX", str(index))
 
 
 @pytest.fixture
-def script(tmp_path):
-    return write_script(tmp_path / "demo.yaml")
+def script(write_script):
+    return write_script(with_bar())
 
 
 def headless(script, fps=30.0, start=0.0, **kw):
@@ -161,28 +159,28 @@ def test_escape_and_window_close_quit(script):
     assert not player.step(["quit"])
 
 
-def test_saving_the_script_reloads_it(script):
+def test_saving_the_script_reloads_it(script, write_script):
     player, lines = headless(script, start=2.5)
     player.step()
     assert (player.fb.pixels[20] == 200).all()
-    write_script(script, index=50)
+    write_script(with_bar(50))
     player.step()
     assert (player.fb.pixels[20] == 50).all() and lines[-1] == f"reloaded {script}"
     assert player.t == 2.5
 
 
-def test_a_broken_save_keeps_the_last_good_version_and_shows_the_error(script):
+def test_a_broken_save_keeps_the_last_good_version_and_shows_the_error(script, write_script):
     player, lines = headless(script, start=2.5)
     player.step()
     good = player.fb.pixels.copy()
-    write_script(script, text=SCRIPT.replace("effect: solid", "effect: sollid"))
+    write_script(with_bar(text=SCRIPT.replace("effect: solid", "effect: sollid")))
     player.step()
     assert player.errors and any("demo.yaml:8:" in e and "solid" in e for e in player.errors)
     assert np.array_equal(player.fb.pixels, good)
     assert lines[-1].startswith("reload failed: ")
     player.step()  # not retried until the next save
     assert lines[-1].startswith("reload failed: ")
-    write_script(script, index=7)
+    write_script(with_bar(7))
     player.step()
     assert not player.errors and (player.fb.pixels[20] == 7).all()
 
@@ -263,8 +261,8 @@ def test_play_without_a_screen_names_demokit_render(script):
     assert len(proc.stderr.strip().splitlines()) == 1
 
 
-def test_play_of_a_broken_script_lists_its_errors(tmp_path):
-    bad = write_script(tmp_path / "bad.yaml", text=SCRIPT.replace("end: 4:0", "end: 4:9"))
+def test_play_of_a_broken_script_lists_its_errors(write_script):
+    bad = write_script(with_bar(text=SCRIPT.replace("end: 4:0", "end: 4:9")), "bad.yaml")
     from demokit.cli import main
 
     assert main(["play", str(bad), "--window"]) == 1

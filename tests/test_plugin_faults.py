@@ -97,40 +97,33 @@ def headless(script):
     return player, lines
 
 
-def save(script, text):
-    import os
-
-    script.write_text(text)
-    os.utime(script, ns=(script.stat().st_mtime_ns + 10**9,) * 2)
-
-
-def test_sys_exit_in_a_reloaded_draw_keeps_the_player_running(tmp_path):
+def test_sys_exit_in_a_reloaded_draw_keeps_the_player_running(tmp_path, write_script):
     script = write_demo(tmp_path)
     player, lines = headless(script)
     assert player.step()
-    save(script, script.read_text().replace("params: {}", "params: {index: 5, after: 0}"))
+    write_script(script.read_text().replace("params: {}", "params: {index: 5, after: 0}"))
     (tmp_path / "plugins" / "flaky.py").write_text(PLUGIN.replace("FAULT", "sys.exit(0)").replace("IMPORT", ""))
     assert player.step()
     assert (player.fb.pixels == 9).all() and "SystemExit: 0" in player.errors[0]
     assert lines[-1].startswith("reload failed: ")
 
 
-def test_a_reload_whose_draw_fails_later_does_not_replace_the_last_good_version(tmp_path):
+def test_a_reload_whose_draw_fails_later_does_not_replace_the_last_good_version(tmp_path, write_script):
     script = write_demo(tmp_path)
     player, lines = headless(script)
     player.step()
-    save(script, script.read_text().replace("params: {}", "params: {index: 5, after: 0.5}"))
+    write_script(script.read_text().replace("params: {}", "params: {index: 5, after: 0.5}"))
     player.step()  # at t=0.25 the new version draws, but its clip fails later: rejected
     assert "effect draw failed at t=" in player.errors[0] and (player.fb.pixels == 9).all()
     assert player.demo.clips[0].values(0)["index"] == 9
 
 
-def test_a_failure_the_reload_check_missed_brings_the_last_good_version_back(tmp_path):
+def test_a_failure_the_reload_check_missed_brings_the_last_good_version_back(tmp_path, write_script):
     script = write_demo(tmp_path)
     player, lines = headless(script)
     player.step()
     # fails only in [1.2, 1.3): none of the checked times (now, start, middle, end) is in it
-    save(script, script.read_text().replace("params: {}", "params: {index: 5, after: 1.2, until: 1.3}"))
+    write_script(script.read_text().replace("params: {}", "params: {index: 5, after: 1.2, until: 1.3}"))
     player.step()
     assert lines[-1] == f"reloaded {script}" and (player.fb.pixels == 5).all()
     player.clock.seek(1.25)
@@ -141,6 +134,6 @@ def test_a_failure_the_reload_check_missed_brings_the_last_good_version_back(tmp
     player.clock.seek(2.0)
     player.step()  # the old version keeps playing, its error box stays until the next save
     assert (player.fb.pixels == 9).all() and player.errors
-    save(script, script.read_text().replace("index: 5, after: 1.2, until: 1.3", "index: 6"))
+    write_script(script.read_text().replace("index: 5, after: 1.2, until: 1.3", "index: 6"))
     player.step()
     assert not player.errors and np.all(player.fb.pixels == 6)

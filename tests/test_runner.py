@@ -1,7 +1,6 @@
 """The runner: layer order, palette ranges and events, frames from time alone."""
 
 import sys
-import textwrap
 
 import numpy as np
 import pytest
@@ -34,12 +33,12 @@ def register_effects(register):
 """
 
 
-def demo(tmp_path, text):
-    (tmp_path / "plugins").mkdir(exist_ok=True)
+@pytest.fixture
+def demo(tmp_path, write_script):
+    """``demo(text)``: the script loaded next to a plugins/ folder with the 'recorder' effect."""
+    (tmp_path / "plugins").mkdir()
     (tmp_path / "plugins" / "rec.py").write_text(RECORDER)
-    path = tmp_path / "demo.yaml"
-    path.write_text(textwrap.dedent(text))
-    return load_demo(path)
+    return lambda text: load_demo(write_script(text))
 
 
 def frame(runner, t):
@@ -70,8 +69,8 @@ SHOW = """
 """
 
 
-def test_same_time_same_frame(tmp_path):
-    d = demo(tmp_path, SHOW)
+def test_same_time_same_frame(demo):
+    d = demo(SHOW)
     a, b = Runner(d), Runner(load_demo(d.path))
     times = [0.0, 0.3, 1.25, 2.5, 4.1, 5.9, 7.2, 7.9, 9.0]
     first = [frame(a, t) for t in times]
@@ -82,8 +81,8 @@ def test_same_time_same_frame(tmp_path):
         assert np.array_equal(fa.pixels, fb.pixels) and np.array_equal(fa.palette, fb.palette)
 
 
-def test_layers_draw_in_order_and_active_reports_them(tmp_path):
-    r = Runner(demo(tmp_path, SHOW))
+def test_layers_draw_in_order_and_active_reports_them(demo):
+    r = Runner(demo(SHOW))
     assert r.active(0.99) == ["sky"]
     assert r.active(1.0) == ["sky", "bar"]  # layer 0 first although listed second
     assert r.active(2.0) == ["sky"]  # end is exclusive (2 beats at 120 bpm = 1 s)
@@ -94,8 +93,8 @@ def test_layers_draw_in_order_and_active_reports_them(tmp_path):
     assert (frame(r, 8.5).pixels == 9).all()  # nothing active: the background index
 
 
-def test_palette_events(tmp_path):
-    r = Runner(demo(tmp_path, SHOW))
+def test_palette_events(demo):
+    r = Runner(demo(SHOW))
     base = r.demo.palette
     assert (frame(r, 0.0).palette == 0).all()  # faded in from black: fully black at the start
     half = frame(r, 0.5).palette
@@ -112,9 +111,8 @@ def test_palette_events(tmp_path):
     assert tuple(frame(r, 9.0).palette[200]) == (0, 0, 255)  # a fade holds after its end
 
 
-def test_effect_gets_time_not_a_clock(tmp_path):
+def test_effect_gets_time_not_a_clock(demo):
     d = demo(
-        tmp_path,
         """
         tempo: {bpm: 120}
         clips:
@@ -139,16 +137,16 @@ def test_effect_gets_time_not_a_clock(tmp_path):
     assert np.array_equal(fb.palette[:16], d.palette[:16]) and np.array_equal(fb.palette[32:], d.palette[32:])
 
 
-def test_setup_failure_names_the_clip(tmp_path):
-    d = demo(tmp_path, "clips:\n  - {effect: recorder, name: r1, start: 0, length: 1, params: {level: -1}}\n")
+def test_setup_failure_names_the_clip(demo):
+    d = demo("clips:\n  - {effect: recorder, name: r1, start: 0, length: 1, params: {level: -1}}\n")
     with pytest.raises(InputErrors) as e:
         Runner(d)
     (err,) = e.value.errors
     assert str(err) == f"{d.path}:2:5: clip 'r1' (recorder): effect setup failed: RuntimeError: negative level"
 
 
-def test_framebuffer_must_match_the_screen(tmp_path):
-    r = Runner(demo(tmp_path, SHOW))
+def test_framebuffer_must_match_the_screen(demo):
+    r = Runner(demo(SHOW))
     with pytest.raises(ValueError, match="64x40"):
         r.render(0.0, Framebuffer(320, 200))
 

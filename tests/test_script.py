@@ -19,16 +19,10 @@ def doc_example() -> str:
     return re.search(r"```yaml\n(.*?)```", DOC.read_text(), re.S).group(1)
 
 
-def write(tmp_path: Path, text: str, name: str = "demo.yaml") -> Path:
-    path = tmp_path / name
-    path.write_text(textwrap.dedent(text))
-    return path
-
-
 @pytest.fixture
-def example(tmp_path):
+def example(tmp_path, write_script):
     (tmp_path / "sunrise.ogg").write_bytes(b"OggS")
-    return load_demo(write(tmp_path, doc_example()))
+    return load_demo(write_script(doc_example()))
 
 
 def test_documented_example_loads(example):
@@ -57,19 +51,18 @@ def test_example_palette_is_built_from_its_entries(example):
     assert np.array_equal(example.palette, expected)
 
 
-def test_check_command_reports_ok(tmp_path, capsys):
+def test_check_command_reports_ok(tmp_path, capsys, write_script):
     (tmp_path / "sunrise.ogg").write_bytes(b"OggS")
-    path = write(tmp_path, doc_example())
+    path = write_script(doc_example())
     assert main(["check", str(path), "--setup"]) == 0
     out = capsys.readouterr().out
     assert "ok: 2 clips, 4 palette events, 3 markers" in out
 
 
-def test_bar_beat_is_not_read_as_base_60(tmp_path):
+def test_bar_beat_is_not_read_as_base_60(write_script):
     # YAML 1.1 reads an unquoted 4:2 as the integer 242; the script must not.
     d = load_demo(
-        write(
-            tmp_path,
+        write_script(
             """
         tempo: {bpm: 60, beats_per_bar: 4}
         clips:
@@ -82,10 +75,9 @@ def test_bar_beat_is_not_read_as_base_60(tmp_path):
     assert d.clips[1].start == 4.0 and d.clips[1].end == 9.5
 
 
-def test_time_units_agree(tmp_path):
+def test_time_units_agree(write_script):
     d = load_demo(
-        write(
-            tmp_path,
+        write_script(
             """
         tempo: {bpm: 90, rows_per_beat: 6, beats_per_bar: 3, offset: 1.5}
         clips:
@@ -100,10 +92,9 @@ def test_time_units_agree(tmp_path):
     assert [c.name for c in d.clips] == ["solid", "solid-2", "solid-3"]
 
 
-def test_row_keys_give_rockets_values(tmp_path):
+def test_row_keys_give_rockets_values(write_script):
     d = load_demo(
-        write(
-            tmp_path,
+        write_script(
             """
         tempo: {bpm: 125, rows_per_beat: 8}
         clips:
@@ -124,10 +115,9 @@ def test_row_keys_give_rockets_values(tmp_path):
         assert clip.values(d.tempo.beats(t))["shift"] == pytest.approx(rocket(row), abs=1e-12)
 
 
-def test_params_get_defaults_and_int_tracks_round(tmp_path):
+def test_params_get_defaults_and_int_tracks_round(write_script):
     d = load_demo(
-        write(
-            tmp_path,
+        write_script(
             """
         clips:
           - effect: solid
@@ -144,10 +134,9 @@ def test_params_get_defaults_and_int_tracks_round(tmp_path):
     assert isinstance(clip.values(0.6)["index"], int)
 
 
-def test_keys_in_seconds_are_placed_on_the_beat_clock(tmp_path):
+def test_keys_in_seconds_are_placed_on_the_beat_clock(write_script):
     d = load_demo(
-        write(
-            tmp_path,
+        write_script(
             """
         tempo: {bpm: 120, changes: [{at: 4b, bpm: 60}]}
         clips:
@@ -167,7 +156,7 @@ def test_keys_in_seconds_are_placed_on_the_beat_clock(tmp_path):
     assert clip.values(d.tempo.beats(2.0))["shift"] == 1.5  # linear in seconds would give 1.0
 
 
-def test_plugins_folder_next_to_the_script(tmp_path, capsys):
+def test_plugins_folder_next_to_the_script(tmp_path, capsys, write_script):
     (tmp_path / "plugins").mkdir()
     (tmp_path / "plugins" / "stars.py").write_text(
         textwrap.dedent("""
@@ -184,7 +173,7 @@ def test_plugins_folder_next_to_the_script(tmp_path, capsys):
             register(Stars)
     """)
     )
-    path = write(tmp_path, "clips: [{effect: stars, start: 0, length: 1, params: {count: 5}}]")
+    path = write_script("clips: [{effect: stars, start: 0, length: 1, params: {count: 5}}]")
     d = load_demo(path)
     assert d.clips[0].effect == "stars"
     assert d.registry.effects["stars"].origin == str(tmp_path / "plugins" / "stars.py")

@@ -2,7 +2,6 @@
 
 import copy
 import re
-import textwrap
 
 import pytest
 import yaml
@@ -36,14 +35,13 @@ def register_effects(register):
 
 
 @pytest.fixture
-def check(tmp_path, capsys):
+def check(tmp_path, capsys, write_script):
     """Write a script next to a plugins/ folder with the 'probe' effect; run `demokit check`."""
     (tmp_path / "plugins").mkdir()
     (tmp_path / "plugins" / "probe.py").write_text(PROBE)
 
     def run(text: str) -> list[str]:
-        path = tmp_path / "demo.yaml"
-        path.write_text(textwrap.dedent(text).lstrip("\n"))
+        path = write_script(text.lstrip("\n"))
         assert main(["check", str(path)]) == 1
         captured = capsys.readouterr()
         assert "Traceback" not in captured.err + captured.out

@@ -11,6 +11,8 @@ from demokit.display import Display
 from demokit.player import Player
 from demokit.script import load_demo
 
+pytestmark = pytest.mark.slow
+
 FRAMES = 20_000
 SCRIPT = """\
 screen: {size: 320x200}

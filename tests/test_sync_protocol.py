@@ -136,10 +136,8 @@ def editor():
 
 
 @pytest.fixture
-def script(tmp_path):
-    path = tmp_path / "demo.yaml"
-    path.write_text(SCRIPT)
-    return path
+def script(write_script):
+    return write_script(SCRIPT)
 
 
 def live_player(script, port):

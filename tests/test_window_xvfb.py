@@ -37,10 +37,13 @@ clips:
   - {effect: solid, name: bar, start: 0, end: 64:0, layer: 1, params: {index: 200, top: 0.4, bottom: 0.5}}
 """
 
-pytestmark = pytest.mark.skipif(
-    any(shutil.which(t) is None for t in TOOLS),
-    reason=f"needs {', '.join(TOOLS)} (apt: xvfb openbox xdotool imagemagick; .ci/run installs them)",
-)
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(
+        any(shutil.which(t) is None for t in TOOLS),
+        reason=f"needs {', '.join(TOOLS)} (apt: xvfb openbox xdotool imagemagick; .ci/run installs them)",
+    ),
+]
 
 
 def wait_for(predicate, what: str, timeout: float = 30.0):
