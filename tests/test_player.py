@@ -10,7 +10,8 @@ import pytest
 from demokit import export, pngio
 from demokit.clock import FixedClock
 from demokit.errors import UsageError
-from demokit.player import Player, grid_step
+from demokit.player import Player
+from demokit.player.loop import grid_step
 from demokit.script import load_demo
 from demokit.scriptargs import demo_time
 from demokit.tempo import TempoMap

@@ -133,12 +133,12 @@ def test_without_a_display_the_window_suggests_o(tiny, capsys, monkeypatch):
 def test_preview_loop_keys_pause_step_and_quit(tiny):
     import pygame
 
-    from demokit import scene_preview
     from demokit.display import Display
     from demokit.engine.renderer import Renderer
     from demokit.formats import load_scene
     from demokit.formats.model import Transform, Vue, VueFrame
     from demokit.framebuffer import Framebuffer
+    from demokit.player import scene_preview
 
     frames = [VueFrame(n, transforms=[Transform("tri", np.eye(3), np.array([n * 0.1, 0, 0]))]) for n in range(10)]
     r = Renderer(load_scene(tiny), Vue(frames, version=201))
@@ -158,7 +158,7 @@ def test_preview_loop_keys_pause_step_and_quit(tiny):
 
 
 def test_stepping_wraps_around_the_animation():
-    from demokit.scene_preview import step_frame
+    from demokit.player.scene_preview import step_frame
 
     assert step_frame(9.4, 0, 9, 1) == 0 and step_frame(0.2, 0, 9, -1) == 9 and step_frame(3, 2, 5, 6) == 5
 

@@ -20,7 +20,7 @@ import pytest
 
 from demokit.display import fit
 from demokit.framebuffer import Framebuffer
-from demokit.player import grid_step
+from demokit.player.loop import grid_step
 from demokit.runner import Runner
 from demokit.script import load_demo
 

@@ -155,7 +155,7 @@ def run(args) -> int:
         pngio.write_indexed(args.output, fb.pixels, fb.palette)
         print(f"wrote {args.output} ({width}x{height}, frame {frame:g}, {renderer.shading})")
         return 0
-    from demokit import scene_preview
+    from demokit.player import scene_preview
 
     display = scene_preview.open_display(width, height, f"demokit scene: {args.file.name}")
     try:
