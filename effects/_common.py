@@ -114,7 +114,7 @@ def range_texture(
     )
 
 
-def render_once(
+def draw_once(
     cls: type[Effect],
     params: dict[str, Any] | None = None,
     *,

@@ -80,7 +80,7 @@ class Scene3D(Effect):
     def setup(self, ctx: Context) -> None:
         from demokit.convert.keyfile import load_animation
         from demokit.engine.materials import match_textures
-        from demokit.engine.renderer import Renderer
+        from demokit.engine.scene_drawer import SceneDrawer
         from demokit.formats import load_scene, load_texture
 
         require_range(self, ctx.palette_range, self.MIN_RANGE)
@@ -99,7 +99,7 @@ class Scene3D(Effect):
         for p in [*paths.values(), *([default] if default else [])]:
             cache.setdefault(p, load_texture(p))
         try:
-            self.renderer = Renderer(
+            self.drawer = SceneDrawer(
                 scene,
                 vue,
                 textures={**getattr(scene, "textures", {}), **{m: cache[p] for m, p in paths.items()}},
@@ -112,7 +112,7 @@ class Scene3D(Effect):
             )
         except (KeyError, ValueError) as e:
             raise InputError(f"scene {scene_path}: {e.args[0] if e.args else e}") from None
-        self.first, self.last = self.renderer.frame_range
+        self.first, self.last = self.drawer.frame_range
         self.loop = bool(setting(ctx, self, "loop"))
         self.clear = bool(setting(ctx, self, "clear"))
 
@@ -143,10 +143,10 @@ class Scene3D(Effect):
 
     def draw(self, frame: Frame) -> None:
         p = frame.params
-        r = self.renderer
+        r = self.drawer
         r.fov = float(p["fov"]) or None
         r.install_palette(frame.fb)
-        r.render(frame.fb, self.frame_at(frame), camera=self.camera(frame), clear=self.clear)
+        r.draw(frame.fb, self.frame_at(frame), camera=self.camera(frame), clear=self.clear)
 
 
 EFFECTS = [Scene3D]

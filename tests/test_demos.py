@@ -148,5 +148,5 @@ def test_classic1998_replays_the_articles_scenes(shared_data):
     for clip in scenes.values():
         fb = frame(runner, demo, clip.start + 5.0)
         assert len(np.unique(fb.pixels)) > 40, f"{clip.name}: textured and shaded"
-    assert runner.effects["ludwig"].renderer.frame_range == (0, 400)
-    assert runner.effects["pcmag"].renderer.frame_range == (0, 500)
+    assert runner.effects["ludwig"].drawer.frame_range == (0, 400)
+    assert runner.effects["pcmag"].drawer.frame_range == (0, 500)

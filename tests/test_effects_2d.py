@@ -29,8 +29,8 @@ def digest(fb: Framebuffer) -> str:
     return hashlib.sha256(fb.pixels.tobytes() + fb.palette.tobytes()).hexdigest()[:16]
 
 
-def render(cls, params=None, **kw):
-    return _common.render_once(cls, params, **kw)[1]
+def draw_effect(cls, params=None, **kw):
+    return _common.draw_once(cls, params, **kw)[1]
 
 
 GOLDEN = {
@@ -45,9 +45,9 @@ GOLDEN = {
 
 @pytest.mark.parametrize("cls", EFFECTS, ids=lambda c: c.name)
 def test_golden_frame(cls):
-    fb = render(cls, size=(160, 100), t=1.5, palette_range=RANGE)
+    fb = draw_effect(cls, size=(160, 100), t=1.5, palette_range=RANGE)
     assert digest(fb) == GOLDEN[cls.name]
-    assert digest(render(cls, size=(160, 100), t=1.5, palette_range=RANGE)) == GOLDEN[cls.name], "deterministic"
+    assert digest(draw_effect(cls, size=(160, 100), t=1.5, palette_range=RANGE)) == GOLDEN[cls.name], "deterministic"
 
 
 @pytest.mark.parametrize("cls", EFFECTS, ids=lambda c: c.name)
@@ -55,7 +55,7 @@ def test_draws_and_writes_only_inside_its_palette_range(cls):
     fb = Framebuffer(160, 100)
     fb.clear(3)
     before = fb.palette.copy()
-    _common.render_once(cls, fb=fb, size=(160, 100), t=2.0, palette_range=RANGE)
+    _common.draw_once(cls, fb=fb, size=(160, 100), t=2.0, palette_range=RANGE)
     lo, hi = RANGE
     drawn = fb.pixels[fb.pixels != 3]
     assert drawn.size > 0, "something was drawn"
@@ -83,7 +83,7 @@ def test_extreme_declared_values_give_a_sane_picture(cls, end):
     for t in (0.0, 1e4):
         fb = Framebuffer(64, 40)
         fb.clear(RANGE[0])
-        _common.render_once(cls, extreme, fb=fb, size=(64, 40), t=t, palette_range=RANGE)
+        _common.draw_once(cls, extreme, fb=fb, size=(64, 40), t=t, palette_range=RANGE)
         assert fb.pixels.min() >= RANGE[0] and fb.pixels.max() <= RANGE[1]
 
 
@@ -93,18 +93,18 @@ def test_a_too_small_palette_range_is_a_clear_error(cls):
     if need == 1:
         pytest.skip("one entry is enough")
     with pytest.raises(InputError, match=f"at least {need} entries"):
-        render(cls, palette_range=(10, 10 + need - 2))
+        draw_effect(cls, palette_range=(10, 10 + need - 2))
 
 
 def test_tunnel_is_point_symmetric_about_its_centre():
-    fb = render(Tunnel, {"spin": 0.0, "repeat": 2}, size=(160, 100), palette_range=RANGE)
+    fb = draw_effect(Tunnel, {"spin": 0.0, "repeat": 2}, size=(160, 100), palette_range=RANGE)
     same = (fb.pixels == fb.pixels[::-1, ::-1]).mean()
     assert same > 0.98
 
 
 def test_tunnel_centre_moves_the_dark_core():
     def darkest(cx):
-        fb = render(Tunnel, {"centre_x": cx, "texture": "clouds"}, size=(160, 100), palette_range=RANGE)
+        fb = draw_effect(Tunnel, {"centre_x": cx, "texture": "clouds"}, size=(160, 100), palette_range=RANGE)
         lum = fb.palette[fb.pixels].sum(axis=2)
         return np.mean(np.argwhere(lum == lum.min())[:, 1])
 
@@ -113,7 +113,7 @@ def test_tunnel_centre_moves_the_dark_core():
 
 def test_rotozoom_without_motion_shows_the_texture_at_one_texel_per_pixel():
     still = {"spin": 0.0, "angle": 0.0, "pulse": 0.0, "pan_u": 0.0, "pan_v": 0.0, "zoom": 1.0}
-    effect, fb = _common.render_once(Rotozoom, still, size=(320, 200), palette_range=RANGE)
+    effect, fb = _common.draw_once(Rotozoom, still, size=(320, 200), palette_range=RANGE)
     tex = effect.texture.pixels
     # the texel under the centre pixel is texel (0, 0); steps are exactly one texel
     assert np.array_equal(fb.pixels[100, 160:256], tex[0, 0:96])
@@ -122,41 +122,41 @@ def test_rotozoom_without_motion_shows_the_texture_at_one_texel_per_pixel():
 
 def test_rotozoom_half_turn_mirrors_the_picture():
     base = {"spin": 0.0, "pulse": 0.0, "pan_u": 0.0, "pan_v": 0.0}
-    a = render(Rotozoom, base | {"angle": 0.0}, size=(160, 100), palette_range=RANGE)
-    b = render(Rotozoom, base | {"angle": 180.0}, size=(160, 100), palette_range=RANGE)
+    a = draw_effect(Rotozoom, base | {"angle": 0.0}, size=(160, 100), palette_range=RANGE)
+    b = draw_effect(Rotozoom, base | {"angle": 180.0}, size=(160, 100), palette_range=RANGE)
     assert (a.pixels == b.pixels[::-1, ::-1]).mean() > 0.95
 
 
 def test_water_is_still_at_the_start_and_without_drops():
-    effect, fb0 = _common.render_once(Water, t=0.0, size=(160, 100), palette_range=RANGE)
+    effect, fb0 = _common.draw_once(Water, t=0.0, size=(160, 100), palette_range=RANGE)
     assert np.all(effect.field(160, 100, 0.0, {**{k: p.default for k, p in Water.params.items()}}) == 0)
-    calm = render(Water, {"drops": 0.0}, t=5.0, size=(160, 100), palette_range=RANGE)
+    calm = draw_effect(Water, {"drops": 0.0}, t=5.0, size=(160, 100), palette_range=RANGE)
     assert np.array_equal(calm.pixels, fb0.pixels)
-    rain = render(Water, t=5.0, size=(160, 100), palette_range=RANGE)
+    rain = draw_effect(Water, t=5.0, size=(160, 100), palette_range=RANGE)
     assert not np.array_equal(rain.pixels, fb0.pixels)
 
 
 def test_water_frames_depend_only_on_time_not_on_playback_order():
-    fresh = digest(render(Water, t=3.0, size=(96, 60), palette_range=RANGE))
-    effect, fb = _common.render_once(Water, t=1.0, size=(96, 60), palette_range=RANGE)
+    fresh = digest(draw_effect(Water, t=3.0, size=(96, 60), palette_range=RANGE))
+    effect, fb = _common.draw_once(Water, t=1.0, size=(96, 60), palette_range=RANGE)
     for t in (2.0, 3.0):  # playing forward
-        _common.render_once(Water, t=t, effect=effect, fb=fb, palette_range=RANGE)
+        _common.draw_once(Water, t=t, effect=effect, fb=fb, palette_range=RANGE)
     assert digest(fb) == fresh
-    _common.render_once(Water, t=4.0, effect=effect, fb=fb, palette_range=RANGE)
-    _common.render_once(Water, t=3.0, effect=effect, fb=fb, palette_range=RANGE)  # seeking back
+    _common.draw_once(Water, t=4.0, effect=effect, fb=fb, palette_range=RANGE)
+    _common.draw_once(Water, t=3.0, effect=effect, fb=fb, palette_range=RANGE)  # seeking back
     assert digest(fb) == fresh
 
 
 def test_text_draws_exactly_the_glyph_pixels_scaled():
     params = {"text": "HI", "scale": 3.0, "shadow": False}
-    fb = render(Text, params, size=(320, 200), palette_range=(200, 200))
-    assert (fb.pixels == 200).sum() == font.render("HI").sum() * 9
+    fb = draw_effect(Text, params, size=(320, 200), palette_range=(200, 200))
+    assert (fb.pixels == 200).sum() == font.bitmap("HI").sum() * 9
     assert tuple(fb.palette[200]) == (255, 255, 255)
 
 
 @pytest.mark.parametrize("align,anchor", [("left", "min"), ("centre", "mid"), ("right", "max")])
 def test_text_alignment(align, anchor):
-    fb = render(Text, {"text": "ALIGN", "align": align, "x": 0.5, "shadow": False}, palette_range=(200, 200))
+    fb = draw_effect(Text, {"text": "ALIGN", "align": align, "x": 0.5, "shadow": False}, palette_range=(200, 200))
     cols = np.flatnonzero((fb.pixels == 200).any(axis=0))
     got = {"min": cols[0], "max": cols[-1] + 1, "mid": (cols[0] + cols[-1] + 1) / 2}[anchor]
     assert abs(got - 160) <= 2
@@ -165,7 +165,9 @@ def test_text_alignment(align, anchor):
 def test_text_typewriter_types_and_scroll_moves():
     counts = [
         (
-            render(Text, {"text": "TYPED OUT", "mode": "typewriter", "cps": 4.0}, t=t, palette_range=(200, 201)).pixels
+            draw_effect(
+                Text, {"text": "TYPED OUT", "mode": "typewriter", "cps": 4.0}, t=t, palette_range=(200, 201)
+            ).pixels
             == 200
         ).sum()
         for t in (0.0, 0.5, 1.0, 2.0, 5.0)
@@ -173,7 +175,7 @@ def test_text_typewriter_types_and_scroll_moves():
     assert counts[0] == 0 and counts == sorted(counts) and counts[-1] > counts[2]
 
     def top(t):
-        fb = render(Text, {"mode": "scroll_up", "speed": 20.0}, t=t, palette_range=(200, 201))
+        fb = draw_effect(Text, {"mode": "scroll_up", "speed": 20.0}, t=t, palette_range=(200, 201))
         return np.flatnonzero((fb.pixels == 200).any(axis=1))[0]
 
     assert top(0.0) - top(1.0) == 20
@@ -181,29 +183,29 @@ def test_text_typewriter_types_and_scroll_moves():
 
 def test_text_colour_offset_must_fit_the_range():
     with pytest.raises(InputError, match="at least 6 entries"):
-        render(Text, {"colour": 4, "shadow": True}, palette_range=(10, 13))
-    fb = render(Text, {"colour": 3, "shadow": False}, palette_range=(10, 13))
+        draw_effect(Text, {"colour": 4, "shadow": True}, palette_range=(10, 13))
+    fb = draw_effect(Text, {"colour": 3, "shadow": False}, palette_range=(10, 13))
     assert set(np.unique(fb.pixels)) == {0, 13}
 
 
 def test_text_bad_colour_is_an_input_error():
     with pytest.raises(InputError, match="ink"):
-        render(Text, {"ink": "#12"}, palette_range=(10, 13))
+        draw_effect(Text, {"ink": "#12"}, palette_range=(10, 13))
 
 
 def test_image_stretch_shows_the_texture_exactly():
-    effect, fb = _common.render_once(Image, {"fit": "stretch"}, size=(256, 256), palette_range=RANGE)
+    effect, fb = _common.draw_once(Image, {"fit": "stretch"}, size=(256, 256), palette_range=RANGE)
     assert np.array_equal(fb.pixels, effect.pixels)
 
 
 def test_image_contain_letterboxes_and_tile_fills():
     fb = Framebuffer(320, 200)
     fb.clear(5)
-    _common.render_once(Image, {"fit": "contain"}, fb=fb, size=(320, 200), palette_range=RANGE)
+    _common.draw_once(Image, {"fit": "contain"}, fb=fb, size=(320, 200), palette_range=RANGE)
     assert np.all(fb.pixels[:, :30] == 5) and np.all(fb.pixels[:, 290:] == 5)
     assert np.all(fb.pixels[:, 60:260] != 5)
     fb.clear(5)
-    _common.render_once(Image, {"fit": "contain", "tile": True}, fb=fb, size=(320, 200), palette_range=RANGE)
+    _common.draw_once(Image, {"fit": "contain", "tile": True}, fb=fb, size=(320, 200), palette_range=RANGE)
     assert np.all(fb.pixels != 5)
 
 
@@ -213,7 +215,7 @@ def test_image_from_a_file(tmp_path):
     rgb[:, :15] = (255, 0, 0)
     rgb[:, 15:] = (0, 0, 255)
     pygame.image.save(pygame.surfarray.make_surface(rgb.transpose(1, 0, 2)), str(tmp_path / "two.png"))
-    effect, fb = _common.render_once(
+    effect, fb = _common.draw_once(
         Image, {"image": "two.png", "fit": "stretch"}, size=(60, 40), palette_range=RANGE, base_dir=tmp_path
     )
     rgb_out = fb.palette[fb.pixels]
@@ -227,7 +229,7 @@ def test_transition_coverage_grows_from_nothing_to_everything(mode):
     for amount in (0.0, 0.25, 0.5, 0.75, 1.0):
         fb = Framebuffer(80, 50)
         fb.clear(0)
-        _common.render_once(Transition, {"mode": mode, "amount": amount}, fb=fb, size=(80, 50), palette_range=(9, 9))
+        _common.draw_once(Transition, {"mode": mode, "amount": amount}, fb=fb, size=(80, 50), palette_range=(9, 9))
         covered.append(fb.pixels == 9)
     assert not covered[0].any() and covered[-1].all()
     for a, b in zip(covered, covered[1:]):
@@ -237,7 +239,7 @@ def test_transition_coverage_grows_from_nothing_to_everything(mode):
 
 
 def test_transition_follows_progress_and_reverses():
-    fb = render(Transition, {"mode": "wipe_right"}, t=1.0, duration=4.0, palette_range=(9, 9))
+    fb = draw_effect(Transition, {"mode": "wipe_right"}, t=1.0, duration=4.0, palette_range=(9, 9))
     assert (fb.pixels == 9).mean() == pytest.approx(0.25, abs=0.01)
-    fb = render(Transition, {"mode": "wipe_right", "reverse": True}, t=1.0, duration=4.0, palette_range=(9, 9))
+    fb = draw_effect(Transition, {"mode": "wipe_right", "reverse": True}, t=1.0, duration=4.0, palette_range=(9, 9))
     assert (fb.pixels == 9).mean() == pytest.approx(0.75, abs=0.01)

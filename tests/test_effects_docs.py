@@ -30,6 +30,6 @@ def test_the_example_effect_runs_and_keeps_to_its_range():
     namespace: dict = {}
     exec(compile(code, "docs/effects.md", "exec"), namespace)
     stripes = namespace["Stripes"]
-    _, fb = _common.render_once(stripes, size=(64, 8), palette_range=(10, 13))
+    _, fb = _common.draw_once(stripes, size=(64, 8), palette_range=(10, 13))
     assert set(np.unique(fb.pixels)) == {10, 11, 12, 13}
     assert fb.pixels[0, 0] != fb.pixels[0, 8]

@@ -9,7 +9,7 @@ from demokit.engine import materials as mat
 from demokit.engine.camera import Camera
 from demokit.engine.lighting import LightSet
 from demokit.engine.pipeline import PreparedMesh, View, draw_object
-from demokit.engine.renderer import Renderer, render_mesh
+from demokit.engine.scene_drawer import SceneDrawer, draw_posed_mesh
 from demokit.engine.transform import Pose
 from demokit.formats.model import Light, Mesh, Scene
 from demokit.framebuffer import Framebuffer
@@ -54,17 +54,17 @@ def drawn_mask(fb, background):
     return fb.pixels != background
 
 
-def render(scene, camera, shading="gouraud", size=(160, 120), **kw):
-    r = Renderer(scene, shading=shading, **kw)
+def draw_scene(scene, camera, shading="gouraud", size=(160, 120), **kw):
+    r = SceneDrawer(scene, shading=shading, **kw)
     fb = Framebuffer(*size)
     r.install_palette(fb)
-    n = r.render(fb, 0, camera=camera)
+    n = r.draw(fb, 0, camera=camera)
     return fb, r, n
 
 
 def test_target_projects_to_the_centre_of_the_picture():
     cam = Camera((7, -9, 4), (1, 2, 0.5), fov=40)
-    fb, r, n = render(Scene(meshes=[sphere(radius=0.5, centre=(1, 2, 0.5))]), cam)
+    fb, r, n = draw_scene(Scene(meshes=[sphere(radius=0.5, centre=(1, 2, 0.5))]), cam)
     ys, xs = np.nonzero(drawn_mask(fb, r.materials.background))
     assert n > 0 and abs(xs.mean() + 0.5 - 80) < 1.0 and abs(ys.mean() + 0.5 - 60) < 1.0
 
@@ -75,7 +75,7 @@ def test_picture_is_upright_and_not_mirrored():
     right = quad("right", [(2, 0, -0.5), (3, 0, -0.5), (3, 0, 0.5), (2, 0, 0.5)])
     top = quad("top", [(-0.5, 0, 2), (0.5, 0, 2), (0.5, 0, 3), (-0.5, 0, 3)])
     cam = Camera((0, -10, 0), (0, 0, 0), fov=60)
-    fb, r, _ = render(Scene(meshes=[right, top], lights=[Light("l", np.array([0.0, -10, 0]))]), cam)
+    fb, r, _ = draw_scene(Scene(meshes=[right, top], lights=[Light("l", np.array([0.0, -10, 0]))]), cam)
     ys, xs = np.nonzero(drawn_mask(fb, r.materials.background))
     right_px = xs > 100
     assert right_px.any() and np.all(np.abs(ys[right_px] - 60) < 12)
@@ -85,8 +85,8 @@ def test_picture_is_upright_and_not_mirrored():
 
 def test_roll_turns_the_picture():
     bar = Scene(meshes=[quad("bar", [(-0.1, 0, -2), (0.1, 0, -2), (0.1, 0, 2), (-0.1, 0, 2)])])
-    upright, r, _ = render(bar, Camera((0, -10, 0), (0, 0, 0), fov=60))
-    rolled, _, _ = render(bar, Camera((0, -10, 0), (0, 0, 0), roll=90, fov=60))
+    upright, r, _ = draw_scene(bar, Camera((0, -10, 0), (0, 0, 0), fov=60))
+    rolled, _, _ = draw_scene(bar, Camera((0, -10, 0), (0, 0, 0), roll=90, fov=60))
     ys, xs = np.nonzero(drawn_mask(upright, r.materials.background))
     assert np.ptp(ys) > 3 * np.ptp(xs)
     ys, xs = np.nonzero(drawn_mask(rolled, r.materials.background))
@@ -98,7 +98,7 @@ def test_positive_roll_moves_a_marker_above_the_centre_to_the_upper_right():
     marker = quad("marker", [(-0.3, 0, 2.2), (0.3, 0, 2.2), (0.3, 0, 2.8), (-0.3, 0, 2.8)])
     scene = Scene(meshes=[marker], lights=[Light("l", np.array([0.0, -10, 0]))])
     for roll, side in ((30.0, 1), (-30.0, -1)):
-        fb, r, _ = render(scene, Camera((0, -10, 0), (0, 0, 0), roll=roll, fov=60))
+        fb, r, _ = draw_scene(scene, Camera((0, -10, 0), (0, 0, 0), roll=roll, fov=60))
         ys, xs = np.nonzero(drawn_mask(fb, r.materials.background))
         width, height = fb.width, fb.height
         assert xs.size and np.all(ys < height / 2)
@@ -110,12 +110,12 @@ def test_geometry_behind_the_camera_or_across_the_near_plane_is_clipped_not_wrap
     floor = quad("floor", [(-50, -50, -1), (50, -50, -1), (50, 50, -1), (-50, 50, -1)])
     behind = sphere(radius=1, centre=(0, -20, 0))
     cam = Camera((0, 0, 0), (0, 1, 0), fov=90, near=0.5)
-    fb, r, n = render(Scene(meshes=[floor, behind], lights=[Light("l", np.array([0.0, 0, 5]))]), cam)
+    fb, r, n = draw_scene(Scene(meshes=[floor, behind], lights=[Light("l", np.array([0.0, 0, 5]))]), cam)
     mask = drawn_mask(fb, r.materials.background)
     assert n > 0
     assert not mask[:58].any()  # nothing above the horizon (a wrapped triangle would be)
     assert mask[70:].all()  # the floor reaches the bottom edge: clipped at near, not dropped
-    _, _, n_behind = render(Scene(meshes=[behind]), cam)
+    _, _, n_behind = draw_scene(Scene(meshes=[behind]), cam)
     assert n_behind == 0
 
 
@@ -157,7 +157,7 @@ def test_every_shading_mode_draws_a_lit_sphere_inside_its_palette_range(shading,
     pal = rng.integers(0, 256, (256, 3)).astype(np.uint8)
     tex = (rng.integers(0, 256, (256, 256)).astype(np.uint8), pal) if textured else None
     scene = Scene(meshes=[sphere()], lights=[Light("l", np.array([-5.0, -10, 8]))], ambient=np.full(3, 0.1))
-    fb, r, n = render(
+    fb, r, n = draw_scene(
         scene, Camera((0, -6, 0), (0, 0, 0), fov=40), shading, default_texture=tex, palette_range=(100, 199)
     )
     mask = drawn_mask(fb, r.materials.background)
@@ -168,7 +168,7 @@ def test_every_shading_mode_draws_a_lit_sphere_inside_its_palette_range(shading,
 
 def test_lit_side_is_brighter_than_the_far_side():
     scene = Scene(meshes=[sphere()], lights=[Light("l", np.array([-20.0, -5, 0]))])
-    fb, r, _ = render(scene, Camera((0, -6, 0), (0, 0, 0), fov=40), "gouraud")
+    fb, r, _ = draw_scene(scene, Camera((0, -6, 0), (0, 0, 0), fov=40), "gouraud")
     lum = fb.palette[fb.pixels].astype(float).sum(axis=2)
     mask = drawn_mask(fb, r.materials.background)
     left = lum[:, :80][mask[:, :80]].mean()
@@ -177,11 +177,11 @@ def test_lit_side_is_brighter_than_the_far_side():
 
 
 def test_background_fills_uncovered_pixels():
-    fb, r, _ = render(Scene(meshes=[sphere()]), Camera((0, -6, 0), (0, 0, 0), fov=40), background=(0, 40, 80))
+    fb, r, _ = draw_scene(Scene(meshes=[sphere()]), Camera((0, -6, 0), (0, 0, 0), fov=40), background=(0, 40, 80))
     assert fb.palette[fb.pixels[0, 0]].tolist() == [0, 40, 80]
 
 
-def test_render_mesh_for_effects_with_a_pose():
+def test_draw_posed_mesh_for_effects():
     m = mat.build(["M"], {}, None, "phong")
     fb = Framebuffer(80, 60)
     m.install(fb.palette)
@@ -192,7 +192,7 @@ def test_render_mesh_for_effects_with_a_pose():
         np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]]) * 0.5,
         np.array([0.5, 0, 0]),
     )
-    n = render_mesh(fb, PreparedMesh.from_mesh(sphere()), pose, cam, m, "phong")
+    n = draw_posed_mesh(fb, PreparedMesh.from_mesh(sphere()), pose, cam, m, "phong")
     ys, xs = np.nonzero(fb.pixels != m.background)
     assert n > 0 and xs.mean() > 40  # moved right by the pose
 
@@ -201,7 +201,7 @@ def test_real_bust_frames_are_upright(shared_data):
     from demokit.formats import load_scene, load_texture, load_vue
 
     d = shared_data / "pcu_199809"
-    r = Renderer(
+    r = SceneDrawer(
         load_scene(d / "derived" / "LUDWIG.ASC"),
         load_vue(d / "LUDWIG.VUE"),
         default_texture=load_texture(d / "TEXTURE.BMP"),
@@ -210,7 +210,7 @@ def test_real_bust_frames_are_upright(shared_data):
     fb = Framebuffer(160, 120)
     r.install_palette(fb)
     for frame in (0, 400):
-        r.render(fb, frame)
+        r.draw(fb, frame)
         rows = np.nonzero((fb.pixels != r.materials.background).any(axis=1))[0]
         widths = [(fb.pixels[y] != r.materials.background).sum() for y in rows]
         third = len(rows) // 3

@@ -26,7 +26,7 @@ def dejavu() -> Path:
 
 
 def draw(params, size=(320, 80)):
-    return _common.render_once(Text, params, size=size, palette_range=RANGE)[1]
+    return _common.draw_once(Text, params, size=size, palette_range=RANGE)[1]
 
 
 def test_anti_aliasing_lands_on_the_ramp_from_paper_to_ink(dejavu):

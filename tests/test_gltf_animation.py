@@ -89,9 +89,9 @@ def test_scene_command_renders_any_time_and_checks_the_range(shared_data, tmp_pa
 
 def test_scene3d_effect_plays_the_clip_with_the_clock(shared_data):
     params = {"scene": str(shared_data / "gltf" / "BoxAnimated.gltf")}
-    by_clock = _common.render_once(Scene3D, params, t=1.5, size=(64, 48), palette_range=(16, 143))[1]
-    by_frame = _common.render_once(Scene3D, {**params, "frame": 45.0}, t=0.0, size=(64, 48), palette_range=(16, 143))[1]
-    start = _common.render_once(Scene3D, params, t=0.0, size=(64, 48), palette_range=(16, 143))[1]
+    by_clock = _common.draw_once(Scene3D, params, t=1.5, size=(64, 48), palette_range=(16, 143))[1]
+    by_frame = _common.draw_once(Scene3D, {**params, "frame": 45.0}, t=0.0, size=(64, 48), palette_range=(16, 143))[1]
+    start = _common.draw_once(Scene3D, params, t=0.0, size=(64, 48), palette_range=(16, 143))[1]
     assert np.array_equal(by_clock.pixels, by_frame.pixels)
     assert not np.array_equal(by_clock.pixels, start.pixels)
     assert by_clock.pixels.min() >= 16 and by_clock.pixels.max() <= 143

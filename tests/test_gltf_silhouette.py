@@ -15,7 +15,7 @@ import math
 import numpy as np
 import pytest
 
-from demokit.engine.renderer import Renderer
+from demokit.engine.scene_drawer import SceneDrawer
 from demokit.formats import load_scene
 from demokit.framebuffer import Framebuffer
 
@@ -160,12 +160,12 @@ def test_silhouette_matches_llvmpipe(gl, shared_data, name, times):
 
     path = shared_data / "gltf" / f"{name}.gltf"
     gltf = pygltflib.GLTF2().load(str(path))
-    renderer = Renderer(load_scene(path), shading="flat")
+    drawer = SceneDrawer(load_scene(path), shading="flat")
     fb = Framebuffer(W, H)
     for t in times:
-        renderer.render(fb, t * 30.0)
+        drawer.draw(fb, t * 30.0)
         ours = fb.zbuf > 0
-        camera = renderer.camera_at(renderer.playback.state(t * 30.0))
+        camera = drawer.camera_at(drawer.playback.state(t * 30.0))
         ref = gl_mask(gl, reference_triangles(gltf, t), camera)
         union = (ours | ref).sum()
         iou = (ours & ref).sum() / union if union else 1.0
@@ -189,10 +189,10 @@ def obj_triangles(path) -> np.ndarray:
 @pytest.mark.parametrize("name", ["pcu_200310/beethoven.obj", "spot/spot_triangulated.obj"])
 def test_obj_silhouette_matches_llvmpipe(gl, shared_data, name):
     path = shared_data / name
-    renderer = Renderer(load_scene(path), shading="flat")
+    drawer = SceneDrawer(load_scene(path), shading="flat")
     fb = Framebuffer(W, H)
-    renderer.render(fb, 0.0)
+    drawer.draw(fb, 0.0)
     ours = fb.zbuf > 0
-    ref = gl_mask(gl, obj_triangles(path), renderer.camera_at(renderer.playback.state(0.0)))
+    ref = gl_mask(gl, obj_triangles(path), drawer.camera_at(drawer.playback.state(0.0)))
     iou = (ours & ref).sum() / (ours | ref).sum()
     assert ref.sum() > 5000 and iou >= 0.995, f"{name}: IoU {iou:.4f}"

@@ -133,7 +133,7 @@ def test_font_covers_printable_ascii_and_is_proportional():
     assert np.array_equal(font.glyph("\x01"), font.glyph("?"))
 
 
-def test_font_render_stacks_lines():
-    m = font.render("A\nBB", line_gap=2)
+def test_font_bitmap_stacks_lines():
+    m = font.bitmap("A\nBB", line_gap=2)
     assert m.shape == (2 * (font.HEIGHT + 2), font.text_width("BB"))
     assert m[: font.HEIGHT, : font.glyph("A").shape[1]].sum() == font.glyph("A").sum()

@@ -22,7 +22,7 @@ def triangles(rng, count, lo=4, hi=(W - 4, H - 4), spread=14.0):
     return centre + rng.normal(0, spread, size=(count, 3, 2))
 
 
-def render(tri, shading, size=(W, H), inv_z=None, **kw):
+def draw(tri, shading, size=(W, H), inv_z=None, **kw):
     fb = Framebuffer(*size)
     iz = np.ones(3) if inv_z is None else inv_z
     n = draw_triangles(fb, tri, iz, [[0, 1, 2]], shading, ztest=False, **kw)
@@ -39,7 +39,7 @@ def test_gouraud_matches_plane_within_one_level():
     exact = total = 0
     for tri in triangles(rng, 60):
         inten = rng.uniform(0, 1, 3)
-        fb, _ = render(tri, "gouraud", intensity=inten, shade_table=identity_table())
+        fb, _ = draw(tri, "gouraud", intensity=inten, shade_table=identity_table())
         mask = ref.coverage(tri, W, H)
         want = np.clip(np.floor(ref.plane(tri, inten * 255 + 0.5, W, H)), 0, 255)[mask]
         got = fb.pixels[mask].astype(int)
@@ -57,7 +57,7 @@ def test_affine_uv_matches_plane_within_one_texel(shading):
         key = ("env_uv", "env_map") if shading == "envmap" else ("uv", "texture")
         mask = ref.coverage(tri, W, H)
         for col, tex in ((0, U_TEX), (1, V_TEX)):
-            fb, _ = render(tri, shading, **{key[0]: uv, key[1]: tex})
+            fb, _ = draw(tri, shading, **{key[0]: uv, key[1]: tex})
             want = np.floor(ref.plane(tri, uv[:, col], W, H)) % 256
             assert np.all(cyclic(fb.pixels[mask], want[mask]) <= 1)
 
@@ -93,8 +93,8 @@ def test_perspective_uv_within_half_texel_and_exact_at_span_starts():
             starts[y, xs[0] :: 16] = True
         for col, tex in ((0, U_TEX), (1, V_TEX)):
             u = exact_persp(tri, inv_z, uv[:, col])
-            fb16, _ = render(tri, "texture_persp", inv_z=inv_z, uv=uv, texture=tex, span=16)
-            fb1, _ = render(tri, "texture_persp", inv_z=inv_z, uv=uv, texture=tex, span=1)
+            fb16, _ = draw(tri, "texture_persp", inv_z=inv_z, uv=uv, texture=tex, span=16)
+            fb1, _ = draw(tri, "texture_persp", inv_z=inv_z, uv=uv, texture=tex, span=1)
             got = fb16.pixels.astype(int)
             lo, hi = np.floor(u - 0.5) % 256, np.floor(u + 0.5) % 256
             assert np.all(((got == lo) | (got == hi))[mask])
@@ -111,7 +111,7 @@ def test_spans_of_8_also_stay_within_half_a_texel():
     for _ in range(20):
         tri, inv_z, uv = perspective_case(rng)
         u = exact_persp(tri, inv_z, uv[:, 0])
-        fb, _ = render(tri, "texture_persp", inv_z=inv_z, uv=uv, texture=U_TEX, span=8)
+        fb, _ = draw(tri, "texture_persp", inv_z=inv_z, uv=uv, texture=U_TEX, span=8)
         mask = ref.coverage(tri, W, H)
         ok = (fb.pixels == np.floor(u - 0.5) % 256) | (fb.pixels == np.floor(u + 0.5) % 256)
         assert ok[mask].all()
@@ -123,11 +123,11 @@ def test_constant_attributes_stay_exactly_constant():
     for tri in triangles(rng, 30):
         inv_z = 1.0 / rng.uniform(1, 20, 3)
         mask = ref.coverage(tri, W, H)
-        fb, _ = render(tri, "gouraud", intensity=np.full(3, 0.37), shade_table=identity_table())
+        fb, _ = draw(tri, "gouraud", intensity=np.full(3, 0.37), shade_table=identity_table())
         assert np.all(fb.pixels[mask] == int(np.floor(0.37 * 255 + 0.5)))
         uv = np.tile([37.0, 200.0], (3, 1))  # exactly on a texel boundary
         for shading in ("texture_affine", "texture_persp", "texture_gouraud"):
-            fb, _ = render(
+            fb, _ = draw(
                 tri,
                 shading,
                 inv_z=inv_z,
@@ -150,7 +150,7 @@ def test_shade_levels_never_leave_the_table():
             tri = tri[0] + (tri - tri[0]) * [1.0, 0.02]  # a needle
         for inten in (rng.choice([0.0, 1.0], 3), rng.choice([-0.5, 1.5], 3)):
             for shading in ("gouraud", "texture_gouraud"):
-                fb, _ = render(
+                fb, _ = draw(
                     tri,
                     shading,
                     intensity=inten,
@@ -182,14 +182,12 @@ def test_phong_env_is_the_shade_table_at_the_env_level():
         inv_z = 1.0 / rng.uniform(1, 8, 3)
         env_uv, uv = rng.uniform(0, 256, (3, 2)), rng.uniform(0, 512, (3, 2))
         mask = ref.coverage(tri, W, H)
-        lv, _ = render(tri, "envmap", inv_z=inv_z, env_uv=env_uv, env_map=env)
-        texel, _ = render(tri, "texture_persp", inv_z=inv_z, uv=uv, texture=tex)
+        lv, _ = draw(tri, "envmap", inv_z=inv_z, env_uv=env_uv, env_map=env)
+        texel, _ = draw(tri, "texture_persp", inv_z=inv_z, uv=uv, texture=tex)
         level = np.minimum(lv.pixels, levels - 1)
-        alone, _ = render(tri, "phong_env", inv_z=inv_z, env_uv=env_uv, env_map=env, shade_table=table, color=9)
+        alone, _ = draw(tri, "phong_env", inv_z=inv_z, env_uv=env_uv, env_map=env, shade_table=table, color=9)
         assert np.array_equal(alone.pixels[mask], table[level, 9][mask])
-        both, _ = render(
-            tri, "phong_env", inv_z=inv_z, env_uv=env_uv, env_map=env, shade_table=table, uv=uv, texture=tex
-        )
+        both, _ = draw(tri, "phong_env", inv_z=inv_z, env_uv=env_uv, env_map=env, shade_table=table, uv=uv, texture=tex)
         assert np.array_equal(both.pixels[mask], table[level, texel.pixels][mask])
 
 
@@ -211,16 +209,16 @@ def test_phong_renormalises_interpolated_normals():
         normals = rng.normal(0, 1, (3, 3)) + [0, 0, -1.5]
         mask = ref.coverage(tri, W, H)
         want = phong_reference(tri, normals, light, levels)
-        fb, _ = render(tri, "phong", normals=normals, phong=light, shade_table=identity_table(levels))
+        fb, _ = draw(tri, "phong", normals=normals, phong=light, shade_table=identity_table(levels))
         diff = np.abs(fb.pixels.astype(int) - want)[mask]
         assert diff.max(initial=0) <= 1 and diff.mean() < 0.1
         # Scaling the normals must not change the picture: they are renormalised per pixel.
-        same, _ = render(tri, "phong", normals=normals * 3.0, phong=light, shade_table=identity_table(levels))
+        same, _ = draw(tri, "phong", normals=normals * 3.0, phong=light, shade_table=identity_table(levels))
         assert np.abs(same.pixels.astype(int) - fb.pixels)[mask].max(initial=0) <= 1
         table = ((np.arange(levels)[:, None] + np.arange(256)[None, :]) % 256).astype(np.uint8)
         uv = rng.uniform(0, 256, (3, 2))
-        textured, _ = render(tri, "phong", normals=normals, phong=light, shade_table=table, uv=uv, texture=tex)
-        texel, _ = render(tri, "texture_persp", uv=uv, texture=tex)
+        textured, _ = draw(tri, "phong", normals=normals, phong=light, shade_table=table, uv=uv, texture=tex)
+        texel, _ = draw(tri, "texture_persp", uv=uv, texture=tex)
         assert np.array_equal(textured.pixels[mask], table[fb.pixels, texel.pixels][mask])
 
 

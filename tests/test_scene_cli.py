@@ -134,14 +134,14 @@ def test_preview_loop_keys_pause_step_and_quit(tiny):
     import pygame
 
     from demokit.display import Display
-    from demokit.engine.renderer import Renderer
+    from demokit.engine.scene_drawer import SceneDrawer
     from demokit.formats import load_scene
     from demokit.formats.model import Transform, Vue, VueFrame
     from demokit.framebuffer import Framebuffer
     from demokit.player import scene_preview
 
     frames = [VueFrame(n, transforms=[Transform("tri", np.eye(3), np.array([n * 0.1, 0, 0]))]) for n in range(10)]
-    r = Renderer(load_scene(tiny), Vue(frames, version=201))
+    r = SceneDrawer(load_scene(tiny), Vue(frames, version=201))
     fb = Framebuffer(32, 24)
     r.install_palette(fb)
     display = Display(32, 24, fullscreen=False, window_size=(64, 48))

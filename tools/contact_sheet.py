@@ -33,7 +33,7 @@ def label(rgb: np.ndarray, text: str) -> None:
     """Write ``text`` into the top-left corner of an RGB frame, white on a dark box."""
     from demokit.procedural import font
 
-    mask = font.render(text)
+    mask = font.bitmap(text)
     h, w = min(mask.shape[0], rgb.shape[0] - 2), min(mask.shape[1], rgb.shape[1] - 2)
     rgb[: h + 3, : w + 4] //= 3
     area = rgb[2 : 2 + h, 2 : 2 + w]

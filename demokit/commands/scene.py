@@ -57,11 +57,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
-def build_renderer(args):
+def build_drawer(args):
     """Load the files named on the command line and set up the engine for them."""
     from demokit.convert.keyfile import load_animation
     from demokit.engine import materials as mat
-    from demokit.engine.renderer import Renderer
+    from demokit.engine.scene_drawer import SceneDrawer
     from demokit.formats import load_scene, load_texture
 
     for path in [args.file, args.vue]:
@@ -91,7 +91,7 @@ def build_renderer(args):
     if args.fov is not None and not MIN_FOV <= args.fov <= MAX_FOV:
         raise UsageError(f"--fov {args.fov:g}: expected {MIN_FOV:g} to {MAX_FOV:g} degrees")
     try:
-        return Renderer(
+        return SceneDrawer(
             scene,
             vue,
             textures=textures,
@@ -134,8 +134,8 @@ def run(args) -> int:
         raise UsageError(f"--bench {args.bench}: expected a number of frames >= 1")
     if args.output is not None:
         _check_output(args)
-    renderer = build_renderer(args)
-    first, last = renderer.frame_range
+    drawer = build_drawer(args)
+    first, last = drawer.frame_range
     frame = first if args.frame is None else args.frame
     if args.time is not None:
         if args.frame is not None:
@@ -146,31 +146,31 @@ def run(args) -> int:
     if not first <= frame <= last:
         raise UsageError(f"--frame {args.frame:g}: expected a frame in {first}..{last}")
     fb = Framebuffer(width, height)
-    renderer.install_palette(fb)
-    _prepare(renderer, fb, [frame] if args.output is not None else [frame, first, (first + last) / 2, last])
+    drawer.install_palette(fb)
+    _prepare(drawer, fb, [frame] if args.output is not None else [frame, first, (first + last) / 2, last])
     if args.bench is not None:
-        return _bench(renderer, fb, args.bench, first, last)
+        return _bench(drawer, fb, args.bench, first, last)
     if args.output is not None:
-        renderer.render(fb, frame)
+        drawer.draw(fb, frame)
         pngio.write_indexed(args.output, fb.pixels, fb.palette)
-        print(f"wrote {args.output} ({width}x{height}, frame {frame:g}, {renderer.shading})")
+        print(f"wrote {args.output} ({width}x{height}, frame {frame:g}, {drawer.shading})")
         return 0
     from demokit.player import scene_preview
 
     display = scene_preview.open_display(width, height, f"demokit scene: {args.file.name}")
     try:
-        scene_preview.play(renderer, fb, display, start=frame)
+        scene_preview.play(drawer, fb, display, start=frame)
     finally:
         display.close()
     return 0
 
 
-def _prepare(renderer, fb, frames: list[float]) -> None:
+def _prepare(drawer, fb, frames: list[float]) -> None:
     """Compile (first run) or load the kernels before anything is shown or timed, with
     "first run only" progress on the terminal when numba really compiles."""
     from demokit import warmup
 
-    steps = [warmup.Step(f"{renderer.shading} frame {f:g}", lambda f=f: renderer.render(fb, f)) for f in frames]
+    steps = [warmup.Step(f"{drawer.shading} frame {f:g}", lambda f=f: drawer.draw(fb, f)) for f in frames]
     warmup.on_terminal(steps, sys.stderr, "demokit scene", unit="frame")
 
 
@@ -185,17 +185,17 @@ def _check_output(args) -> None:
         raise UsageError(f"-o {out}: refusing to overwrite an input file")
 
 
-def _bench(renderer, fb, frames: int, first: int, last: int) -> int:
+def _bench(drawer, fb, frames: int, first: int, last: int) -> int:
     """Time the whole pipeline (playback, matrices, lighting, clipping, raster) per frame."""
     count = last - first + 1
-    renderer.render(fb, first)  # warm-up: loads the compiled kernels
+    drawer.draw(fb, first)  # warm-up: loads the compiled kernels
     times = []
     for i in range(frames):
         t0 = time.perf_counter()
-        renderer.render(fb, first + i % count)
+        drawer.draw(fb, first + i % count)
         times.append(time.perf_counter() - t0)
-    faces = sum(len(m.faces) for m in renderer.meshes)
-    print(f"{len(renderer.meshes)} meshes, {faces} faces, {fb.width}x{fb.height}, {renderer.shading}, {frames} frames")
+    faces = sum(len(m.faces) for m in drawer.meshes)
+    print(f"{len(drawer.meshes)} meshes, {faces} faces, {fb.width}x{fb.height}, {drawer.shading}, {frames} frames")
     print(f"ms/frame min {min(times) * 1e3:.3f} max {max(times) * 1e3:.3f}")
     print(f"ms/frame median {statistics.median(times) * 1e3:.3f}")
     return 0

@@ -128,7 +128,7 @@ def clip_to_vue(scene, fps: float) -> Vue:
     """An imported scene's clip sampled at ``fps`` as a VERSION 201 VUE: the meshes are
     stored at their t = 0 pose, so each transform is the pose relative to it."""
     from demokit.engine.playback import CLIP_FPS, Playback
-    from demokit.engine.renderer import auto_camera
+    from demokit.engine.scene_drawer import auto_camera
     from demokit.formats.gltf_model import roll_for
     from demokit.formats.model import Transform, Viewport, VueFrame, fov_to_lens
 

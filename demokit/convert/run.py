@@ -18,7 +18,7 @@ from demokit.formats.model import MAX_FPS
 WRITERS = {".vue": "an animation", ".asc": "a scene of meshes"}
 
 
-def render(imported: Imported, suffix: str, source: str) -> str:
+def format_output(imported: Imported, suffix: str, source: str) -> str:
     """The output text for ``suffix`` (.vue or .asc)."""
     if suffix == ".vue":
         if imported.vue is None:
@@ -41,7 +41,7 @@ def convert(inputs: list[Path], output: Path, force: bool = False, fps: float | 
     importer = importer_for(inputs)
     imported = importer.read(inputs, Options(fps=fps))
     try:
-        text = render(imported, output.suffix.lower(), ", ".join(str(p) for p in inputs[:2]))
+        text = format_output(imported, output.suffix.lower(), ", ".join(str(p) for p in inputs[:2]))
     except InputError as e:
         if e.file is not None:
             raise

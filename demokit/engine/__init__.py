@@ -3,8 +3,8 @@ that turns a scene at a frame into raster calls (numpy; the pixels are ``demokit
 
 The pieces effects use:
 
-* :class:`Renderer` — a whole ASC scene (+ VUE animation) drawn at any frame.
-* :func:`render_mesh` — one mesh with a :class:`Pose` and a :class:`Camera`.
+* :class:`SceneDrawer` — a whole ASC scene (+ VUE animation) drawn at any frame.
+* :func:`draw_posed_mesh` — one mesh with a :class:`Pose` and a :class:`Camera`.
 * :func:`build_materials` — palette, shade table and textures for some material names.
 """
 
@@ -14,7 +14,7 @@ from demokit.engine.materials import Look, Materials
 from demokit.engine.materials import build as build_materials
 from demokit.engine.pipeline import PreparedMesh, View, draw_object
 from demokit.engine.playback import Playback, SceneState
-from demokit.engine.renderer import Renderer, auto_camera, render_mesh
+from demokit.engine.scene_drawer import SceneDrawer, auto_camera, draw_posed_mesh
 from demokit.engine.transform import Pose
 
 __all__ = [
@@ -26,12 +26,12 @@ __all__ = [
     "Playback",
     "Pose",
     "PreparedMesh",
-    "Renderer",
+    "SceneDrawer",
     "SceneState",
     "View",
     "auto_camera",
     "build_materials",
     "draw_object",
     "pixel_aspect_for",
-    "render_mesh",
+    "draw_posed_mesh",
 ]

@@ -398,7 +398,8 @@ def play(
         player = Player(demo, display=display, runner=runner, start=start, load=load, log=log, sync=sync)
         frames = FrameLog.from_environment()
         player.log(
-            f"start t={player.t!r} screen={display.size[0]}x{display.size[1]} scale={display.layout.sx}x{display.layout.sy}"
+            f"start t={player.t!r} screen={display.size[0]}x{display.size[1]} "
+            f"scale={display.layout.sx}x{display.layout.sy}"
         )
         period = 1.0 / display.refresh_rate
         deadline = time.monotonic()

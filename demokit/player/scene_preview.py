@@ -37,10 +37,10 @@ def step_frame(frame: float, first: int, last: int, steps: int) -> float:
     return first + (round(frame) - first + steps) % (last - first + 1)
 
 
-def play(renderer, fb, display, start: float = 0.0, max_frames: int | None = None) -> float:
+def play(drawer, fb, display, start: float = 0.0, max_frames: int | None = None) -> float:
     """Play from ``start`` until Esc or the window closes (or ``max_frames`` shown, for
     tests); returns the last frame shown."""
-    first, last = renderer.frame_range
+    first, last = drawer.frame_range
     frame, paused, shown = float(start), False, 0
     before = time.monotonic()
     while max_frames is None or shown < max_frames:
@@ -55,7 +55,7 @@ def play(renderer, fb, display, start: float = 0.0, max_frames: int | None = Non
                 steps += 1 if key == "right" else -1
         if steps:
             frame = step_frame(frame, first, last, steps)
-        renderer.render(fb, frame)
+        drawer.draw(fb, frame)
         display.present(fb.pixels, fb.palette, [f"frame {frame:.1f}" + ("  (paused)" if paused else "")])
         shown += 1
         time.sleep(max(0.0, 1.0 / REFRESH - (time.monotonic() - before)))

@@ -140,7 +140,7 @@ def text_width(line: str) -> int:
     return sum(glyph(c).shape[1] + 1 for c in line) - 1
 
 
-def render(text: str, line_gap: int = 2) -> np.ndarray:
+def bitmap(text: str, line_gap: int = 2) -> np.ndarray:
     """Lines of ``text`` as a bool mask (lines × (HEIGHT + line_gap) rows, widest line columns).
 
     Lines are left-aligned here; :func:`line_masks` gives them one by one for alignment.

@@ -1,9 +1,9 @@
 """The scene-level API: an ASC scene (and VUE animation) drawn at any frame.
 
->>> r = Renderer(scene, vue, textures={"ASPHALT": tex}, shading="texture_gouraud")
->>> r.install_palette(fb); r.render(fb, 120.5)
+>>> r = SceneDrawer(scene, vue, textures={"ASPHALT": tex}, shading="texture_gouraud")
+>>> r.install_palette(fb); r.draw(fb, 120.5)
 
-Effects that draw one mesh of their own use :func:`render_mesh` instead.
+Effects that draw one mesh of their own use :func:`draw_posed_mesh` instead.
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ def auto_camera(scene: model.Scene, fov: float = model.lens_to_fov(50.0)) -> Cam
     return Camera(centre + direction * dist, centre, 0.0, fov, near=max(dist - radius * 2.0, dist * 1e-3, 1e-3))
 
 
-class Renderer:
+class SceneDrawer:
     """Draws ``scene`` animated by ``vue`` into framebuffers.
 
     ``textures`` maps material names to ``(pixels, palette)``; ``default_texture`` covers
@@ -91,7 +91,7 @@ class Renderer:
             cam = Camera(cam.position, cam.target, cam.roll, self.fov, cam.near, cam.far, cam.up)
         return cam
 
-    def render(self, fb, frame: float = 0.0, camera: Camera | None = None, clear: bool = True) -> int:
+    def draw(self, fb, frame: float = 0.0, camera: Camera | None = None, clear: bool = True) -> int:
         """Draw the scene at ``frame`` (fractional frames interpolate); returns pixels drawn.
         ``clear`` fills the background index and resets the depth buffer first."""
         state = self.playback.state(frame)
@@ -112,7 +112,7 @@ class Renderer:
         return lighting.LightSet.from_lights(lights, self.scene.ambient)
 
 
-def render_mesh(
+def draw_posed_mesh(
     fb,
     mesh: model.Mesh | PreparedMesh,
     pose: Pose,
