@@ -29,13 +29,13 @@ def worst_errors(mine, real):
         if key not in worst or err > worst[key][0]:
             worst[key] = (float(err), frame)
 
-    for a, b in zip(mine.frames, real.frames):
+    for a, b in zip(mine.frames, real.frames, strict=True):
         assert [t.name for t in a.transforms] == [t.name for t in b.transforms]
-        assert [l.name for l in a.lights] == [l.name for l in b.lights]
-        for ta, tb in zip(a.transforms, b.transforms):
+        assert [light.name for light in a.lights] == [light.name for light in b.lights]
+        for ta, tb in zip(a.transforms, b.transforms, strict=True):
             note(("transform", ta.name, "rotation"), relative(ta.rotation, tb.rotation).max(), a.number)
             note(("transform", ta.name, "translation"), relative(ta.translation, tb.translation).max(), a.number)
-        for la, lb in zip(a.lights, b.lights):
+        for la, lb in zip(a.lights, b.lights, strict=True):
             note(("light", la.name, "position"), relative(la.position, lb.position).max(), a.number)
             note(("light", la.name, "colour"), relative(la.colour, lb.colour).max(), a.number)
         va, vb = a.viewport, b.viewport
@@ -142,7 +142,7 @@ def test_cli_writes_what_3d_studio_wrote_line_for_line(tmp_path, shared_data):
     mine = out.read_bytes().split(b"\r\n")
     real = (shared_data / "pcu_199809" / "LUDWIG.VUE").read_bytes().split(b"\r\n")
     assert len(mine) == len(real)
-    differ = [(a, b) for a, b in zip(mine, real) if a != b]
+    differ = [(a, b) for a, b in zip(mine, real, strict=True) if a != b]
     assert len(differ) <= 0.01 * len(real)
     for a, b in differ:
         wa, wb = a.split(), b.split()
@@ -161,7 +161,7 @@ def test_3ds_to_asc_keeps_the_meshes(tmp_path, shared_data):
     assert r.returncode == 0, r.stderr
     back = parse_asc(out.read_text(encoding="latin-1"))
     orig = load_3ds(src).scene
-    for a, b in zip(orig.meshes, back.meshes):
+    for a, b in zip(orig.meshes, back.meshes, strict=True):
         assert a.name == b.name
         np.testing.assert_allclose(a.vertices, b.vertices, atol=1e-6)
         np.testing.assert_array_equal(a.faces, b.faces)

@@ -74,7 +74,7 @@ def motion(k: int) -> np.ndarray:
 def test_asc_writer_round_trips_through_the_parser():
     scene = scene_with([box_mesh(), box_mesh("second box")])
     back = parse_asc(write_asc(scene))
-    for a, b in zip(scene.meshes, back.meshes):
+    for a, b in zip(scene.meshes, back.meshes, strict=True):
         assert a.name == b.name
         np.testing.assert_allclose(a.vertices, b.vertices, atol=1e-6)
         np.testing.assert_allclose(a.uv, b.uv, atol=1e-6)
@@ -96,11 +96,11 @@ def test_one_asc_is_a_one_frame_vue_that_shows_the_pose(shared_data, tmp_path):
     assert vue.version == 201 and len(vue.frames) == 1
     frame = vue.frames[0]
     assert [t.name for t in frame.transforms] == [m.name for m in scene.meshes]
-    for t, m in zip(frame.transforms, scene.meshes):  # M0 = M(0): v·M0⁻¹·M(0) = v
+    for t, m in zip(frame.transforms, scene.meshes, strict=True):  # M0 = M(0): v·M0⁻¹·M(0) = v
         m0 = np.vstack([t.rotation, t.translation])
         np.testing.assert_allclose(m.vertices @ m0[:3] + m0[3], m.vertices, atol=1e-9)
     assert frame.viewport.kind == "camera" and frame.viewport.lens == pytest.approx(scene.cameras[0].lens)
-    assert [l.name for l in frame.lights] == [l.name for l in scene.lights]
+    assert [light.name for light in frame.lights] == [light.name for light in scene.lights]
 
 
 def write_sequence(folder, count, mesh=None, names="walk{}.asc"):

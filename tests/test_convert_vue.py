@@ -13,11 +13,11 @@ def assert_same_vue(a: Vue, b: Vue) -> None:
     """Field-by-field equality (the dataclasses hold numpy arrays, so == is not enough)."""
     assert a.version == b.version
     assert len(a.frames) == len(b.frames)
-    for fa, fb in zip(a.frames, b.frames):
+    for fa, fb in zip(a.frames, b.frames, strict=True):
         assert fa.number == fb.number
         for xs, ys in ((fa.transforms, fb.transforms), (fa.morphs, fb.morphs), (fa.lights, fb.lights)):
             assert len(xs) == len(ys)
-            for x, y in zip(xs, ys):
+            for x, y in zip(xs, ys, strict=True):
                 for k, v in vars(x).items():
                     w = getattr(y, k)
                     if isinstance(v, np.ndarray) or isinstance(w, np.ndarray):

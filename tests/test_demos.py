@@ -77,7 +77,7 @@ def test_default_demo_clips_share_the_palette_without_overlap(default):
     for t in np.arange(0.0, demo.duration, 0.25):
         active = [c for c in demo.clips if c.start <= t < c.end and c.effect != "solid"]
         ranges = sorted(c.palette_range for c in active)
-        for (a_lo, a_hi), (b_lo, b_hi) in zip(ranges, ranges[1:]):
+        for (_, a_hi), (b_lo, _) in zip(ranges, ranges[1:], strict=False):
             assert a_hi < b_lo, f"palette ranges overlap at {t}s: {ranges}"
 
 

@@ -107,7 +107,7 @@ def test_vue_lights_override_asc_lights_by_name_and_interpolate():
     )
     f1 = frame(2, lights=[Light("L", np.array([0.0, 0, 20]), np.full(3, 0.5))])
     st = Playback(sc, Vue([f0, f1])).state(1)
-    by = {l.name: l for l in st.lights}
+    by = {light.name: light for light in st.lights}
     assert np.allclose(by["L"].position, [0, 0, 15]) and np.allclose(by["keep"].position, 1)
     assert by["new"].is_spot and by["new"].falloff == 20
 

@@ -44,7 +44,7 @@ def test_png_frames_are_numbered_8bit_and_identical_across_renders(script, tmp_p
     assert export.render(load_demo(script), tmp_path / "b", fps=10, progress=None) == 20
     a, b = frames_of(tmp_path / "a"), frames_of(tmp_path / "b")
     assert [p.name for p in a] == [f"frame_{k:06d}.png" for k in range(20)] == [p.name for p in b]
-    assert all(p.read_bytes() == q.read_bytes() for p, q in zip(a, b))
+    assert all(p.read_bytes() == q.read_bytes() for p, q in zip(a, b, strict=True))
     pixels, palette = pngio.read_indexed(a[15])
     fb = Framebuffer(32, 20)
     Runner(demo).render(1.5, fb)

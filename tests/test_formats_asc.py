@@ -182,7 +182,7 @@ def _write_asc(meshes: list[tuple[np.ndarray, np.ndarray, list[int]]], footer_ev
         ]
         lines += [f"Vertex {i}:  X:{x!r}     Y:{y!r}     Z:{z!r}" for i, (x, y, z) in enumerate(vertices.tolist())]
         lines.append("Face list:")
-        for i, ((a, b, c), g) in enumerate(zip(faces.tolist(), groups)):
+        for i, ((a, b, c), g) in enumerate(zip(faces.tolist(), groups, strict=True)):
             lines.append(f"Face {i}:    A:{a} B:{b} C:{c} AB:1 BC:1 CA:1")
             lines.append(f'Material:"M{g % 3}"')
             if g:
@@ -219,7 +219,7 @@ def _meshes(draw):
 def test_round_trip_with_footers_anywhere(meshes, footer_every: int, crlf: bool) -> None:
     scene = parse_asc(_write_asc(meshes, footer_every, crlf))
     assert len(scene.meshes) == len(meshes)
-    for mesh, (vertices, faces, groups) in zip(scene.meshes, meshes):
+    for mesh, (vertices, faces, groups) in zip(scene.meshes, meshes, strict=True):
         np.testing.assert_array_equal(mesh.vertices, vertices)
         np.testing.assert_array_equal(mesh.faces, faces)
         assert mesh.smoothing.tolist() == groups

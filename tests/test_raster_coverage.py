@@ -64,7 +64,7 @@ def assert_drawn_once(xy, tris, size=(W, H)):
     n = draw_triangles(fb, xy, np.ones(len(xy)), tris, "flat", color=colours, ztest=False)
     hits = np.zeros((size[1], size[0]), dtype=int)
     want = np.zeros((size[1], size[0]), dtype=np.uint8)
-    for t, c in zip(tris, colours):
+    for t, c in zip(tris, colours, strict=True):
         m = ref.coverage(xy[t], *size)
         hits += m
         want[m] = c
@@ -82,7 +82,7 @@ def test_fans_of_slivers_draw_every_pixel_once(count):
     cy, cx = np.mgrid[0:H, 0:W] + 0.5
     ring = xy[1:]
     inside = np.ones((H, W), dtype=bool)
-    for a, b in zip(ring, np.roll(ring, -1, axis=0)):
+    for a, b in zip(ring, np.roll(ring, -1, axis=0), strict=True):
         inside &= (b[0] - a[0]) * (cy - a[1]) - (b[1] - a[1]) * (cx - a[0]) > 0.1 * np.hypot(
             *(b - a)
         )  # beyond snapping

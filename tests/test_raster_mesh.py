@@ -18,7 +18,7 @@ def mesh(fb, xyz, tris, shading="flat", **kw):
 def clip_near(poly, near):
     """Sutherland–Hodgman of one polygon against z >= near, for the expected picture."""
     out = []
-    for a, b in zip(poly, np.roll(poly, -1, axis=0)):
+    for a, b in zip(poly, np.roll(poly, -1, axis=0), strict=True):
         if a[2] >= near:
             out.append(a)
         if (a[2] >= near) != (b[2] >= near):

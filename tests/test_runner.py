@@ -74,7 +74,7 @@ def test_same_time_same_frame(demo):
     a, b = Runner(d), Runner(load_demo(d.path))
     times = [0.0, 0.3, 1.25, 2.5, 4.1, 5.9, 7.2, 7.9, 9.0]
     first = [frame(a, t) for t in times]
-    for t, fa in zip(reversed(times), reversed(first)):  # other order, other runner, reused framebuffer
+    for t, fa in zip(reversed(times), reversed(first), strict=True):  # other order, other runner, reused framebuffer
         fb = Framebuffer(64, 40)
         fb.pixels[:] = 77
         b.render(t, fb)

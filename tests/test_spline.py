@@ -123,8 +123,8 @@ def test_single_axis_rotation_matches_the_scalar_spline_of_its_angle_between_inn
     angles = [0.0, 0.5, 0.3, 1.0]
     times = [0, 10, 20, 30]
     rel = np.diff([0.0] + angles)
-    track = RotationTrack([TcbKey(t, a) for t, a in zip(times, rel)], [[0, 0, 1]] * 4)
-    scalar = TcbTrack([TcbKey(t, a) for t, a in zip(times, angles)])
+    track = RotationTrack([TcbKey(t, a) for t, a in zip(times, rel, strict=True)], [[0, 0, 1]] * 4)
+    scalar = TcbTrack([TcbKey(t, a) for t, a in zip(times, angles, strict=True)])
     for t in (12, 14, 17):  # squad about one axis is the Hermite cubic of the angle
         assert math.radians(angle_about_z(track(t))) == pytest.approx(scalar(t), abs=1e-9)
 

@@ -61,7 +61,7 @@ def test_rocket_mode_values_by_hand():
 
 
 def catmull_rom(times, values):
-    return Track([Key(t, v, "cubic") for t, v in zip(times, values)])
+    return Track([Key(t, v, "cubic") for t, v in zip(times, values, strict=True)])
 
 
 def slope(track, x, side, h=1e-6):
@@ -73,7 +73,7 @@ def test_cubic_passes_through_its_keys(steps):
     times = np.cumsum([s for s, _ in steps]).tolist()
     values = [v for _, v in steps]
     track = catmull_rom(times, values)
-    for t, v in zip(times, values):
+    for t, v in zip(times, values, strict=True):
         assert track(t) == pytest.approx(v, abs=1e-9)
 
 
