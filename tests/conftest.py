@@ -25,6 +25,28 @@ def shared_data() -> Path:
     return SHARED_DATA
 
 
+#: A plugin with one effect, "probe", that declares a parameter of every kind and draws nothing.
+PROBE_PLUGIN = """
+from demokit import Effect, Param, hookimpl
+
+class Probe(Effect):
+    name = "probe"
+    params = {
+        "level": Param(float, default=0.5, min=0.0, max=1.0),
+        "count": Param(int, default=1, min=1, max=9),
+        "pos": Param("vec3", default=(0.0, 0.0, 0.0)),
+        "kind": Param("choice", default="wave", choices=("wave", "noise")),
+        "image": Param("path"),
+        "label": Param(str, default=""),
+    }
+    def draw(self, frame):
+        pass
+
+@hookimpl
+def register_effects(register):
+    register(Probe)
+"""
+
 ScriptWriter = Callable[..., Path]
 
 
@@ -43,6 +65,36 @@ def write_script(tmp_path: Path) -> ScriptWriter:
         return path
 
     return write
+
+
+@pytest.fixture
+def probe_plugin(tmp_path: Path) -> Path:
+    """plugins/probe.py in tmp_path: the "probe" effect for scripts written there."""
+    path = tmp_path / "plugins" / "probe.py"
+    path.parent.mkdir()
+    path.write_text(PROBE_PLUGIN)
+    return path
+
+
+@pytest.fixture
+def check(
+    probe_plugin: Path, capsys: pytest.CaptureFixture[str], write_script: ScriptWriter
+) -> Callable[[str], list[str]]:
+    """``check(text)``: `demokit check` on a script beside the probe plugin must exit 1 with
+    no traceback; its error lines without the ``file:`` prefix every one of them has."""
+    from demokit.cli import main  # here, not at the top: the environment above comes first
+
+    def run(text: str) -> list[str]:
+        path = write_script(text.lstrip("\n"))
+        assert main(["check", str(path)]) == 1
+        captured = capsys.readouterr()
+        assert "Traceback" not in captured.err + captured.out
+        prefix = f"{path}:"
+        lines = captured.err.splitlines()
+        assert all(line.startswith(prefix) for line in lines), lines
+        return [line[len(prefix) :] for line in lines]
+
+    return run
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:

@@ -1,21 +1,14 @@
-"""Scripts that used to end in a traceback, a hang or gigabytes: now one positioned line each."""
+"""Scripts that used to end in a traceback, a hang or gigabytes: now one check line each."""
 
 import re
 
 import pytest
-from test_script_errors import check  # noqa: F401 - fixture: `demokit check` on a text, its positioned lines
 
 from demokit.cli import main
 from demokit.script import load_demo
 from demokit.yamlnodes import MAX_ALIASED_VALUES, MAX_DEPTH
 
 BIG = "9" * 400
-
-
-@pytest.fixture
-def positioned(check):  # noqa: F811 - the imported fixture
-    """`demokit check` must exit 1 with every line ``file:line:column: …`` and no traceback."""
-    return check
 
 
 PLASMA = "clips:\n  - {{effect: plasma, start: 0, end: 1{extra}}}\n"
@@ -70,16 +63,16 @@ PLASMA = "clips:\n  - {{effect: plasma, start: 0, end: 1{extra}}}\n"
         "nest",
     ],
 )
-def test_bad_values_are_positioned(positioned, text, expected):
-    lines = positioned(text)
+def test_bad_values_are_positioned(check, text, expected):
+    lines = check(text)
     assert lines[0].startswith(expected), lines
 
 
-def test_aliases_cannot_multiply_the_work(positioned):
+def test_aliases_cannot_multiply_the_work(check):
     """83 KB: one 1,000-key mapping aliased 10,000 times took `check` 88 s and 3.5 GB."""
     block = "{" + ", ".join(f"k{i}: {i}" for i in range(1000)) + "}"
     text = "base: &c " + block + "\nclips:\n" + "  - *c\n" * 10_000
-    lines = positioned(text)
+    lines = check(text)
     over = MAX_ALIASED_VALUES // 2001 + 2  # each alias stands for 2,001 values
     assert lines == [
         f"{over + 1}:5: invalid YAML: aliases expand the document to more than 100000 extra values; "
@@ -154,7 +147,7 @@ def test_key_file_numbers_and_frames_are_bounded(tmp_path, capsys):
     ids=["tag", "digits", "nesting"],
 )
 def test_the_players_error_box_shows_the_position(write_script, bad, where):
-    """The player shows what a failed reload raised; positioned errors make it point at the spot."""
+    """The player shows what a failed reload raised; check errors make it point at the spot."""
     from test_player import SCRIPT, headless, with_bar
 
     script = write_script(with_bar())
@@ -168,10 +161,8 @@ def test_the_players_error_box_shows_the_position(write_script, bad, where):
     assert lines[-1].startswith("reload failed: ")
 
 
-def test_bytes_that_are_not_utf8_and_control_characters_are_positioned(positioned, tmp_path, capsys):
-    assert positioned("clips:\n  - \x03\n") == [
-        "2:5: invalid YAML: character #x0003 (control characters are not allowed)"
-    ]
+def test_bytes_that_are_not_utf8_and_control_characters_are_positioned(check, tmp_path, capsys):
+    assert check("clips:\n  - \x03\n") == ["2:5: invalid YAML: character #x0003 (control characters are not allowed)"]
     path = tmp_path / "latin.yaml"
     path.write_bytes(b"title: caf\xe9\n")
     assert main(["check", str(path)]) == 1

@@ -12,47 +12,6 @@ from demokit.cli import main
 from demokit.errors import InputErrors
 from demokit.script import load_demo
 
-PROBE = """
-from demokit import Effect, Param, hookimpl
-
-class Probe(Effect):
-    name = "probe"
-    params = {
-        "level": Param(float, default=0.5, min=0.0, max=1.0),
-        "count": Param(int, default=1, min=1, max=9),
-        "pos": Param("vec3", default=(0.0, 0.0, 0.0)),
-        "kind": Param("choice", default="wave", choices=("wave", "noise")),
-        "image": Param("path"),
-        "label": Param(str, default=""),
-    }
-    def draw(self, frame):
-        pass
-
-@hookimpl
-def register_effects(register):
-    register(Probe)
-"""
-
-
-@pytest.fixture
-def check(tmp_path, capsys, write_script):
-    """Write a script next to a plugins/ folder with the 'probe' effect; run `demokit check`."""
-    (tmp_path / "plugins").mkdir()
-    (tmp_path / "plugins" / "probe.py").write_text(PROBE)
-
-    def run(text: str) -> list[str]:
-        path = write_script(text.lstrip("\n"))
-        assert main(["check", str(path)]) == 1
-        captured = capsys.readouterr()
-        assert "Traceback" not in captured.err + captured.out
-        prefix = f"{path}:"
-        lines = captured.err.splitlines()
-        assert all(line.startswith(prefix) for line in lines), lines
-        return [line[len(prefix) :] for line in lines]
-
-    return run
-
-
 CASES = {
     "yaml syntax": ("clips: [\n  {effect: solid\n", "3:1: invalid YAML: expected ',' or '}', but got '<stream end>'"),
     "not a mapping": (
@@ -275,9 +234,7 @@ def loads_or_reports_positions(path, doc) -> None:
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(doc=st.dictionaries(st.sampled_from(KEYS), documents, max_size=6))
-def test_any_document_gives_a_demo_or_positioned_errors(tmp_path, doc):
-    (tmp_path / "plugins").mkdir(exist_ok=True)
-    (tmp_path / "plugins" / "probe.py").write_text(PROBE)
+def test_any_document_gives_a_demo_or_positioned_errors(tmp_path, probe_plugin, doc):
     loads_or_reports_positions(tmp_path / "fuzz.yaml", doc)
 
 
@@ -310,18 +267,14 @@ def leaves(node, path=()):
 PATHS = leaves(VALID)
 
 
-def test_the_fuzzed_script_is_valid_to_begin_with(tmp_path):
-    (tmp_path / "plugins").mkdir()
-    (tmp_path / "plugins" / "probe.py").write_text(PROBE)
+def test_the_fuzzed_script_is_valid_to_begin_with(tmp_path, probe_plugin):
     (tmp_path / "ok.yaml").write_text(yaml.safe_dump(VALID))
     assert [c.effect for c in load_demo(tmp_path / "ok.yaml").clips] == ["probe"]
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(where=st.sampled_from(PATHS[1:]), value=documents)
-def test_any_mutation_of_a_valid_script_gives_a_demo_or_positioned_errors(tmp_path, where, value):
-    (tmp_path / "plugins").mkdir(exist_ok=True)
-    (tmp_path / "plugins" / "probe.py").write_text(PROBE)
+def test_any_mutation_of_a_valid_script_gives_a_demo_or_positioned_errors(tmp_path, probe_plugin, where, value):
     doc = copy.deepcopy(VALID)
     parent = doc
     for k in where[:-1]:
