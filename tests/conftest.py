@@ -97,6 +97,14 @@ def check(
     return run
 
 
+@pytest.fixture
+def x_display(request: pytest.FixtureRequest) -> str:
+    """DISPLAY of a fresh Xvfb with openbox on it (tests/xserver.py), for real-window tests."""
+    import xserver
+
+    return xserver.start(request)
+
+
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """Slow tests (soak, fuzz, real windows, installs, builds) run last, so a quick failure shows first."""
     items.sort(key=lambda item: item.get_closest_marker("slow") is not None)

@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 import pytest
-from test_window_xvfb import stop, wait_for, x_display  # noqa: F401  (x_display: a fixture)
+from xserver import stop, wait_for
 
 from demokit import pngio
 from demokit.sync.framelog import frame_hash

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from xserver import SCREEN, stop, wait_for
 
 from demokit.display import fit
 from demokit.framebuffer import Framebuffer
@@ -25,7 +26,6 @@ from demokit.runner import Runner
 from demokit.script import load_demo
 
 TOOLS = ("Xvfb", "openbox", "xdotool", "import")
-SCREEN = (1024, 768)
 SCRIPT = """\
 title: xvfb window test
 screen: {size: 320x200}
@@ -44,50 +44,6 @@ pytestmark = [
         reason=f"needs {', '.join(TOOLS)} (apt: xvfb openbox xdotool imagemagick; .ci/run installs them)",
     ),
 ]
-
-
-def wait_for(predicate, what: str, timeout: float = 30.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        result = predicate()
-        if result:
-            return result
-        time.sleep(0.05)
-    raise AssertionError(f"timed out waiting for {what}")
-
-
-def stop(proc: subprocess.Popen) -> None:
-    if proc.poll() is None:
-        proc.terminate()
-        try:
-            proc.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-
-
-@pytest.fixture
-def x_display(request):
-    """DISPLAY of a fresh Xvfb with openbox running on it."""
-    read, write = os.pipe()
-    xvfb = subprocess.Popen(
-        ["Xvfb", "-displayfd", str(write), "-screen", "0", f"{SCREEN[0]}x{SCREEN[1]}x24", "-nolisten", "tcp"],
-        pass_fds=(write,),
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    request.addfinalizer(lambda: stop(xvfb))
-    os.close(write)
-    with os.fdopen(read) as f:
-        number = f.readline().strip()
-    assert number.isdigit(), "Xvfb did not report its display number"
-    display = f":{number}"
-    env = dict(os.environ, DISPLAY=display)
-    wm = subprocess.Popen(["openbox"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    request.addfinalizer(lambda: stop(wm))
-    ready = lambda: subprocess.run(["xdotool", "get_num_desktops"], env=env, capture_output=True).returncode == 0  # noqa: E731
-    wait_for(ready, "openbox to manage the screen")
-    return display
 
 
 class Player:
