@@ -21,7 +21,8 @@ The format is documented in docs/convert.md; in short::
 Every key takes ``tension``, ``continuity``, ``bias`` (-1..1) and ``ease_to``,
 ``ease_from`` (0..1). Rotation keys are degrees about an axis, right-handed, each
 *relative to the previous key* (as in 3D Studio, so one key may spin several turns).
-Parsed with ``yaml.compose`` (safe loader): every error names the line and column.
+Composed (never loaded) by demokit.yamlnodes and read by the script Checker: every mistake
+is reported at once, each with its line and column.
 """
 
 from __future__ import annotations
