@@ -230,7 +230,8 @@ class Display:
     def _new_picture_surface(self) -> None:
         """The 8-bit surface of the pygame path; it shares memory with ``_pixels8``."""
         self._pixels8 = np.zeros((self.height, self.width), dtype=np.uint8)
-        self._surface8 = pygame.image.frombuffer(self._pixels8, (self.width, self.height), "P")
+        # an ndarray exports the buffer protocol; pygame's stub asks for the 3.12 Buffer type
+        self._surface8 = pygame.image.frombuffer(self._pixels8, (self.width, self.height), "P")  # type: ignore[arg-type]
 
     @property
     def refresh_rate(self) -> int:
@@ -280,7 +281,8 @@ class Display:
             lut = self._lut(palette)
             buf = self.screen.get_buffer()
             try:
-                out = np.frombuffer(buf, dtype=np.uint32).reshape(
+                # a BufferProxy exports the buffer protocol; numpy's stub does not know the type
+                out = np.frombuffer(buf, dtype=np.uint32).reshape(  # type: ignore[call-overload]
                     self.screen.get_height(), self.screen.get_pitch() // 4
                 )
                 _scale_into(pixels, lut, out, lay.x, lay.y, lay.sx, lay.sy)
