@@ -4,6 +4,7 @@ import hashlib
 import importlib.util
 import sys
 from importlib import resources
+from itertools import pairwise
 from pathlib import Path
 
 import demokit_effects
@@ -77,8 +78,8 @@ def test_default_demo_clips_share_the_palette_without_overlap(default):
     for t in np.arange(0.0, demo.duration, 0.25):
         active = [c for c in demo.clips if c.start <= t < c.end and c.effect != "solid"]
         ranges = sorted(c.palette_range for c in active)
-        for (_, a_hi), (b_lo, _) in zip(ranges, ranges[1:], strict=False):
-            assert a_hi < b_lo, f"palette ranges overlap at {t}s: {ranges}"
+        for (_, lower_hi), (upper_lo, _) in pairwise(ranges):
+            assert lower_hi < upper_lo, f"palette ranges overlap at {t}s: {ranges}"
 
 
 def test_every_part_of_the_default_demo_renders_a_real_picture(default):

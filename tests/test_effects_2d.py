@@ -6,6 +6,7 @@ and for a property of its picture.
 """
 
 import hashlib
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -232,8 +233,8 @@ def test_transition_coverage_grows_from_nothing_to_everything(mode):
         _common.draw_once(Transition, {"mode": mode, "amount": amount}, fb=fb, size=(80, 50), palette_range=(9, 9))
         covered.append(fb.pixels == 9)
     assert not covered[0].any() and covered[-1].all()
-    for a, b in zip(covered, covered[1:], strict=False):
-        assert np.all(b | ~a), "a covered pixel stays covered"
+    for before, after in pairwise(covered):
+        assert np.all(after | ~before), "a covered pixel stays covered"
     if mode.startswith("wipe") or mode in ("dissolve", "blinds"):
         assert covered[2].mean() == pytest.approx(0.5, abs=0.1 if mode == "blinds" else 0.03)
 

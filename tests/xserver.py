@@ -50,6 +50,9 @@ def start(request: pytest.FixtureRequest) -> str:
     env = dict(os.environ, DISPLAY=display)
     wm = subprocess.Popen(["openbox"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     request.addfinalizer(lambda: stop(wm))
-    ready = lambda: subprocess.run(["xdotool", "get_num_desktops"], env=env, capture_output=True).returncode == 0  # noqa: E731
+
+    def ready() -> bool:
+        return subprocess.run(["xdotool", "get_num_desktops"], env=env, capture_output=True).returncode == 0
+
     wait_for(ready, "openbox to manage the screen")
     return display
