@@ -68,15 +68,15 @@ def find(folder: Path, name: str) -> Path:
     raise InputError(f"{name} not found here or in derived/ (expected the PC Underground 9/98 data)", folder)
 
 
-def ludwig_renderer(folder: Path, shading: str = "texture_gouraud"):
+def ludwig_drawer(folder: Path, shading: str = "texture_gouraud"):
     """demokit's engine set up for LUDWIG.ASC + LUDWIG.VUE with TEXTURE.BMP on every material."""
     from demokit.convert.keyfile import load_animation
-    from demokit.engine.renderer import Renderer
+    from demokit.engine.scene_drawer import SceneDrawer
     from demokit.formats import load_scene, load_texture
 
     scene = load_scene(find(folder, "LUDWIG.ASC"))
     vue = load_animation(find(folder, "LUDWIG.VUE"))
-    return Renderer(scene, vue, default_texture=load_texture(find(folder, "TEXTURE.BMP")), shading=shading)
+    return SceneDrawer(scene, vue, default_texture=load_texture(find(folder, "TEXTURE.BMP")), shading=shading)
 
 
 def gl_projection(proj, width: int, height: int) -> np.ndarray:
@@ -164,19 +164,19 @@ def run(folder: Path, sizes=SIZES, runs: int = 15, frame: float = FRAME) -> list
     """Per size: median ms per frame of demokit and of llvmpipe, timed alternately, and the ratio."""
     from demokit.framebuffer import Framebuffer
 
-    renderer = ludwig_renderer(folder)
+    renderer = ludwig_drawer(folder)
     out = []
     for width, height in sizes:
         fb = Framebuffer(width, height)
         renderer.install_palette(fb)
         gl = LlvmpipeScene(renderer, width, height)
         try:
-            pixels = renderer.render(fb, frame)  # warm-up: kernels, shaders
+            pixels = renderer.draw(fb, frame)  # warm-up: kernels, shaders
             gl.draw(frame)
             ours, theirs = [], []
             for _ in range(runs):
                 t0 = time.perf_counter()
-                renderer.render(fb, frame)
+                renderer.draw(fb, frame)
                 t1 = time.perf_counter()
                 gl.draw(frame)
                 t2 = time.perf_counter()

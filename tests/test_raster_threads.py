@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from test_effects_3d import CASES, DEMOS, GOLDEN, digest, render
+from test_effects_3d import CASES, DEMOS, GOLDEN, digest, draw_effect
 
 from demokit import bench
 from demokit.framebuffer import Framebuffer
@@ -48,7 +48,7 @@ def test_golden_frames_for_any_thread_count(case, n, use_threads):
     cls, params = CASES[case]
     fb = Framebuffer(160, 100)
     fb.clear(3)
-    assert digest(render(cls, params, fb=fb, base_dir=DEMOS, size=(160, 100), t=2.5)[1]) == GOLDEN[case]
+    assert digest(draw_effect(cls, params, fb=fb, base_dir=DEMOS, size=(160, 100), t=2.5)[1]) == GOLDEN[case]
 
 
 @pytest.mark.parametrize("shading", SHADINGS)
@@ -74,10 +74,10 @@ def test_ludwig_frame_identical(shared_data, use_threads):
     folder = shared_data / "pcu_199809"
     if not (folder / "derived" / "LUDWIG.ASC").is_file():
         pytest.skip(f"no derived/LUDWIG.ASC in {folder}")
-    renderer = bench_llvmpipe.ludwig_renderer(folder)
+    renderer = bench_llvmpipe.ludwig_drawer(folder)
 
     def draw(fb):
-        return renderer.render(fb, 20.0)
+        return renderer.draw(fb, 20.0)
 
     one = frame(draw, 1, (320, 240))
     assert one[2] > 5000
@@ -232,7 +232,7 @@ def test_llvmpipe_comparison_draws_the_same_picture(shared_data):
     if not (folder / "derived" / "LUDWIG.ASC").is_file():
         pytest.skip(f"no derived/LUDWIG.ASC in {folder}")
     pytest.importorskip("moderngl", reason="moderngl not installed (pip install 'demokit[bench]')")
-    renderer = bench_llvmpipe.ludwig_renderer(folder)
+    renderer = bench_llvmpipe.ludwig_drawer(folder)
     try:
         gl = bench_llvmpipe.LlvmpipeScene(renderer, 160, 120)
     except Exception as e:  # no EGL or no Mesa driver on this machine
@@ -244,7 +244,7 @@ def test_llvmpipe_comparison_draws_the_same_picture(shared_data):
         gl.release()
     fb = Framebuffer(160, 120)
     renderer.install_palette(fb)
-    renderer.render(fb, bench_llvmpipe.FRAME)
+    renderer.draw(fb, bench_llvmpipe.FRAME)
     ours = fb.pixels != renderer.materials.background
     assert 0.2 < ours.mean() < 0.8
     assert (ours == theirs).mean() > 0.99
