@@ -202,16 +202,16 @@ def test_threads_option_and_variable_reach_the_rasterizer(monkeypatch, capsys):
     assert e.value.code == 2 and "DEMOKIT_THREADS 'many'" in capsys.readouterr().err
 
 
-def test_play_size_draws_frames_at_that_size_and_keeps_it_on_reload(tmp_path):
+def test_play_size_draws_frames_at_that_size_and_keeps_it_on_reload(write_script):
     """``demokit play --size``: the player's framebuffer, so every effect, is that size."""
-    from test_player import write_script
+    from test_player import with_bar
 
     from demokit.clock import FixedClock
     from demokit.commands._options import at_size
     from demokit.player import Player
     from demokit.script import load_demo
 
-    path = write_script(tmp_path / "demo.yaml")
+    path = write_script(with_bar())
     p = Player(
         at_size(load_demo(path), (128, 72)),
         clock_for=lambda d, t: FixedClock(30.0, t),
