@@ -38,6 +38,7 @@ def test_the_rotozoom_part_follows_the_music():
     assert len(flashes) == 10  # one on each detected beat from 17:0 to 19:2
 
 
+@pytest.mark.slow  # a second process analysing the music afresh
 def test_renders_are_byte_identical_in_one_process_and_across_processes(tmp_path, capsys):
     assert main(["render", str(DEFAULT), "-o", str(tmp_path / "a"), *PART]) == 0
     assert main(["render", str(DEFAULT), "-o", str(tmp_path / "b"), *PART]) == 0  # analysis from memory
@@ -53,6 +54,7 @@ def test_renders_are_byte_identical_in_one_process_and_across_processes(tmp_path
     assert len(set(a)) == len(a)  # and the frames do move
 
 
+@pytest.mark.slow  # starts a Dask cluster
 def test_render_jobs_gives_the_serial_frames(tmp_path):
     """Workers analyse the music from the archive they are sent: the same numbers, the same pixels."""
     assert main(["render", str(DEFAULT), "-o", str(tmp_path / "serial"), *PART]) == 0

@@ -17,6 +17,9 @@ from demokit.script import load_demo
 
 distributed = pytest.importorskip("distributed")
 
+#: Every test here starts a Dask cluster of worker processes (seconds each): not the quick loop.
+pytestmark = pytest.mark.slow
+
 #: An effect from the script's plugins/ folder, so the workers need the shipped plugin; it
 #: sleeps a little per frame so that a render lasts long enough to lose a worker in it.
 SLOW_PLUGIN = '''
@@ -145,6 +148,7 @@ COMPLAINING_PLUGIN = """
 from pathlib import Path
 from demokit import Effect, hookimpl
 from demokit.errors import InputError
+
 
 class Complains(Effect):
     \"\"\"Refuses to draw past one second.\"\"\"
