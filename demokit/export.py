@@ -386,34 +386,3 @@ def render(
         if bar:
             bar.finish()
     return n
-
-
-def bench_video(width: int = 320, height: int = 200, frames: int = 300, suffix: str = ".mp4") -> dict[str, float]:
-    """Milliseconds per frame that video output adds to drawing the frames.
-
-    Each frame is drawn like a plasma (four sines over the screen, numpy), once without
-    output and once into a video (pipe + encode, until the file is closed). Returns
-    ``{"draw_ms", "with_video_ms", "added_ms"}`` per frame, wall time.
-    """
-    y, x = np.mgrid[0:height, 0:width] / 9.0
-    palette = np.stack([np.arange(256), np.arange(256)[::-1], (np.arange(256) * 3) % 256], axis=1).astype(np.uint8)
-
-    def draw(k: int) -> np.ndarray:
-        p = k / 20.0
-        v = np.sin(x + p) + np.sin(y - p) + np.sin((x + y) * 0.5 + p) + np.sin(np.hypot(x - 17, y - 11) - p)
-        return ((v + 4.0) * 31.9).astype(np.uint8)
-
-    def timed(writer: FrameWriter | None) -> float:
-        t0 = time.perf_counter()
-        for k in range(frames):
-            pixels = draw(k)
-            if writer is not None:
-                writer.write(pixels, palette)
-        if writer is not None:
-            writer.close()
-        return (time.perf_counter() - t0) / frames * 1000.0
-
-    with tempfile.TemporaryDirectory() as tmp:
-        draw_ms = timed(None)
-        video_ms = timed(VideoFile(Path(tmp) / f"bench{suffix}", width, height, 60.0))
-    return {"draw_ms": draw_ms, "with_video_ms": video_ms, "added_ms": video_ms - draw_ms}

@@ -9,8 +9,6 @@ the base palette into the palette of that frame.
 from __future__ import annotations
 
 import math
-import statistics
-import time
 from bisect import bisect_right
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -20,8 +18,6 @@ import numpy as np
 
 from demokit import palette as pal
 from demokit.effect import Param
-from demokit.tempo import TempoMap
-from demokit.tracks import Key, Track
 
 Where = tuple[str, int, int]
 
@@ -133,75 +129,3 @@ class Timeline:
     def evaluate(self, t: float, beat: float) -> list[tuple[Clip, dict[str, Any]]]:
         """Active clips with their parameters evaluated at ``t`` (``beat`` = tempo.beats(t))."""
         return [(c, c.values(beat)) for c in self.active(t)]
-
-
-def synthetic(
-    clips: int = 200, keys: int = 5000, tempo: TempoMap | None = None, seed: int = 0
-) -> tuple[Timeline, TempoMap, float]:
-    """A timeline for benchmarks: ``clips`` overlapping clips sharing ``keys`` keys over
-    two tracks each, modes mixed. Returns (timeline, tempo, duration in seconds)."""
-    rng = np.random.default_rng(seed)
-    tempo = tempo or TempoMap(125.0, 8, 4, 0.0, [(256.0, 140.0)])
-    modes = ("step", "linear", "smooth", "ramp", "cubic")
-    tracks = 2 * clips
-    built = []
-    for i in range(clips):
-        start_beat = i * 2.0
-        length = 16.0
-        params: dict[str, Callable] = {}
-        for n, name in enumerate(("a", "b")):
-            per_track = max(keys // tracks + (2 * i + n < keys % tracks), 1)
-            times = (np.arange(per_track) + rng.uniform(0.1, 0.9, per_track)) * (length / per_track)
-            values = rng.normal(size=per_track)
-            ks = [
-                Key(float(tt), float(v), modes[(i + j) % 5])
-                for j, (tt, v) in enumerate(zip(times, values, strict=True))
-            ]
-            params[name] = Track(ks, "loop" if i % 2 else "clamp")
-        specs = {"a": Param(float), "b": Param(float, min=-1.0, max=1.0)}
-        start = tempo.seconds(start_beat)
-        built.append(
-            Clip(
-                f"c{i}", "bench", start, tempo.seconds(start_beat + length), i % 4, (0, 255), params, specs, start_beat
-            )
-        )
-    duration = max(c.end for c in built)
-    return Timeline(built), tempo, duration
-
-
-def _ms_per_call(fn: Callable[[float], Any], times: list[float], repeats: int) -> list[float]:
-    runs = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for t in times:
-            fn(t)
-        runs.append((time.perf_counter() - t0) / len(times) * 1e3)
-    return runs
-
-
-def bench_timeline(clips: int = 200, keys: int = 5000, frames: int = 5000, repeats: int = 5) -> dict[str, float]:
-    """Time evaluating the synthetic timeline per frame: the active clips and their parameters.
-
-    Reports the median and best of ``repeats`` runs over ``frames`` evenly spread times
-    (ms per frame), the mean number of active clips, and a worst case: every clip's
-    parameters evaluated every frame, as if all were active at once.
-    """
-    timeline, tempo, duration = synthetic(clips, keys)
-    times = [duration * f / frames for f in range(frames)]
-
-    def every_clip(t: float) -> None:
-        beat = tempo.beats(t)
-        for c in timeline.clips:
-            c.values(beat)
-
-    runs = _ms_per_call(lambda t: timeline.evaluate(t, tempo.beats(t)), times, repeats)
-    worst = _ms_per_call(every_clip, times[:: max(frames // 500, 1)], repeats)
-    return {
-        "clips": clips,
-        "keys": sum(len(tr.keys) for c in timeline.clips for tr in c.params.values()),
-        "mean_active_clips": sum(len(timeline.active(t)) for t in times) / frames,
-        "ms_per_frame": statistics.median(runs),
-        "ms_per_frame_best": min(runs),
-        "ms_per_frame_all_clips": statistics.median(worst),
-        "ms_per_frame_all_clips_best": min(worst),
-    }

@@ -7,8 +7,8 @@ from sound import write_wav
 from demokit.audio import cache
 from demokit.audio.decode import RATE
 from demokit.audio.overlay import BAR_WIDTH, BARS, GAP, HEIGHT, PAD, painter
-from demokit.clock import FixedClock
 from demokit.player import Player
+from demokit.player.clock import FixedClock
 from demokit.script import load_demo
 
 
@@ -45,7 +45,7 @@ def test_the_bars_show_the_band_that_sounds(tmp_path):
 
 
 def test_tab_draws_the_bars_only_for_scripts_with_audio(tmp_path):
-    from demokit.display import Display
+    from demokit.player.display import Display
 
     display = Display(64, 40, fullscreen=False, window_size=(256, 160))
     try:

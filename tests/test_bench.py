@@ -5,7 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from demokit import bench, cli
+from demokit import cli
+from demokit.bench import raster as bench
 from demokit.raster import SHADINGS
 
 KEYS = {"scene", "size", "shading", "triangles", "pixels", "ms_median", "ns_per_pixel"}

@@ -11,8 +11,8 @@ import pygame
 import pytest
 from sound import write_tone
 
-from demokit import clock as clk
-from demokit.clock import FixedClock, MusicClock, WallClock, open_clock
+from demokit.player import clock as clk
+from demokit.player.clock import FixedClock, MusicClock, WallClock, open_clock
 from demokit.tempo import TempoMap
 
 

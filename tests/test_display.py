@@ -6,8 +6,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from demokit import display as dsp
-from demokit.display import Display, NoDisplayError, fit
+from demokit.bench import parts
+from demokit.player import display as dsp
+from demokit.player.display import Display, NoDisplayError, fit
 
 
 def expected_screen(pixels, palette, layout, size):
@@ -154,5 +155,5 @@ def test_bad_requests_are_refused():
 
 
 def test_bench_present_reports_both_paths():
-    result = dsp.bench_present(32, 20, screen=(160, 100), frames=3)
+    result = parts.bench_present(32, 20, screen=(160, 100), frames=3)
     assert result["scale"] == 5 and result["direct_ms"] > 0 and result["sdl_ms"] > 0

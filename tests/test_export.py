@@ -10,6 +10,7 @@ import pytest
 from sound import write_tone
 
 from demokit import export, pngio
+from demokit.bench import parts
 from demokit.cli import main
 from demokit.errors import InputError, UsageError
 from demokit.framebuffer import Framebuffer
@@ -204,7 +205,7 @@ def test_render_command(script, tmp_path, capsys):
 
 
 def test_bench_video_reports_milliseconds_per_frame():
-    result = export.bench_video(32, 20, frames=10)
+    result = parts.bench_video(32, 20, frames=10)
     assert result["draw_ms"] > 0 and result["with_video_ms"] > 0
     assert result["added_ms"] == pytest.approx(result["with_video_ms"] - result["draw_ms"])
 

@@ -5,9 +5,9 @@ import sys
 
 import pytest
 
-from demokit.clock import FixedClock
 from demokit.errors import UsageError
 from demokit.player import Player
+from demokit.player.clock import FixedClock
 from demokit.script import load_demo
 from demokit.scriptargs import demo_time
 

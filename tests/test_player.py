@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from demokit import export, pngio
-from demokit.clock import FixedClock
 from demokit.errors import UsageError
 from demokit.player import Player
+from demokit.player.clock import FixedClock
 from demokit.player.loop import grid_step
 from demokit.script import load_demo
 from demokit.scriptargs import demo_time
@@ -227,7 +227,7 @@ def test_an_effect_that_fails_to_draw_is_shown_not_fatal(tmp_path):
 
 
 def test_with_a_display_the_frame_and_overlay_are_presented(script):
-    from demokit.display import Display
+    from demokit.player.display import Display
 
     display = Display(64, 40, fullscreen=False, window_size=(128, 80))
     try:

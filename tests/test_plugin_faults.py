@@ -6,10 +6,10 @@ import sys
 import numpy as np
 import pytest
 
-from demokit.clock import FixedClock
 from demokit.errors import InputError
 from demokit.framebuffer import Framebuffer
 from demokit.player import Player
+from demokit.player.clock import FixedClock
 from demokit.runner import Runner
 from demokit.script import load_demo
 

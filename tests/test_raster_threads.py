@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from test_effects_3d import CASES, DEMOS, GOLDEN, digest, draw_effect
 
-from demokit import bench
+from demokit.bench import raster as bench
 from demokit.framebuffer import Framebuffer
 from demokit.raster import SHADINGS, PhongLight, api, bands, draw_triangles, threads
 from demokit.raster.api import _bounds, _rows_spanned
@@ -69,7 +69,7 @@ def test_bench_scene_every_shading_identical(shading, use_threads):
 
 def test_ludwig_frame_identical(shared_data, use_threads):
     """The real 1998 bust, textured Gouraud through the whole engine pipeline."""
-    from demokit import bench_llvmpipe
+    from demokit.bench import llvmpipe as bench_llvmpipe
 
     folder = shared_data / "pcu_199809"
     if not (folder / "derived" / "LUDWIG.ASC").is_file():
@@ -206,9 +206,9 @@ def test_play_size_draws_frames_at_that_size_and_keeps_it_on_reload(write_script
     """``demokit play --size``: the player's framebuffer, so every effect, is that size."""
     from test_player import with_bar
 
-    from demokit.clock import FixedClock
     from demokit.commands._options import at_size
     from demokit.player import Player
+    from demokit.player.clock import FixedClock
     from demokit.script import load_demo
 
     path = write_script(with_bar())
@@ -226,7 +226,7 @@ def test_play_size_draws_frames_at_that_size_and_keeps_it_on_reload(write_script
 
 def test_llvmpipe_comparison_draws_the_same_picture(shared_data):
     """The benchmark is fair: llvmpipe covers the same pixels of the same LUDWIG frame."""
-    from demokit import bench_llvmpipe
+    from demokit.bench import llvmpipe as bench_llvmpipe
 
     folder = shared_data / "pcu_199809"
     if not (folder / "derived" / "LUDWIG.ASC").is_file():

@@ -5,11 +5,12 @@ import sys
 import numpy as np
 import pytest
 
+from demokit.bench.parts import bench_timeline, synthetic
 from demokit.errors import InputErrors
 from demokit.framebuffer import Framebuffer
 from demokit.runner import Runner
 from demokit.script import load_demo
-from demokit.timeline import Timeline, bench_timeline, synthetic
+from demokit.timeline import Timeline
 
 RECORDER = """
 from demokit import Effect, Param, hookimpl

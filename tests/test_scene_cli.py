@@ -133,12 +133,12 @@ def test_without_a_display_the_window_suggests_o(tiny, capsys, monkeypatch):
 def test_preview_loop_keys_pause_step_and_quit(tiny):
     import pygame
 
-    from demokit.display import Display
     from demokit.engine.scene_drawer import SceneDrawer
     from demokit.formats import load_scene
     from demokit.formats.model import Transform, Vue, VueFrame
     from demokit.framebuffer import Framebuffer
     from demokit.player import scene_preview
+    from demokit.player.display import Display
 
     frames = [VueFrame(n, transforms=[Transform("tri", np.eye(3), np.array([n * 0.1, 0, 0]))]) for n in range(10)]
     r = SceneDrawer(load_scene(tiny), Vue(frames, version=201))

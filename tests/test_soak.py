@@ -6,9 +6,9 @@ import sys
 
 import pytest
 
-from demokit.clock import FixedClock
-from demokit.display import Display
 from demokit.player import Player
+from demokit.player.clock import FixedClock
+from demokit.player.display import Display
 from demokit.script import load_demo
 
 pytestmark = pytest.mark.slow

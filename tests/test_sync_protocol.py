@@ -11,8 +11,8 @@ import time
 import numpy as np
 import pytest
 
-from demokit.clock import FixedClock
 from demokit.player import Player
+from demokit.player.clock import FixedClock
 from demokit.script import load_demo
 from demokit.sync import protocol
 from demokit.sync.client import Client, Connected, Disconnected, parse_address

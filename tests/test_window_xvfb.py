@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 from xserver import SCREEN, stop, wait_for
 
-from demokit.display import fit
 from demokit.framebuffer import Framebuffer
+from demokit.player.display import fit
 from demokit.player.loop import grid_step
 from demokit.runner import Runner
 from demokit.script import load_demo

@@ -2,7 +2,7 @@
 
 SDL_mixer already decodes every format the player plays (tracker modules are rendered by
 libxmp), so analysis hears exactly what the player plays. Decoding needs the mixer in one
-fixed format (44.1 kHz, 16 bit, stereo, what :mod:`demokit.clock` asks for); if it is not
+fixed format (44.1 kHz, 16 bit, stereo, what :mod:`demokit.player.clock` asks for); if it is not
 running yet it is opened on SDL's dummy driver, so no sound card is needed, and closed
 again; if it runs in another format, :class:`MixerBusy` says so.
 """
@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-#: The mixer format the player opens (demokit.clock.open_clock) and decoding uses.
+#: The mixer format the player opens (demokit.player.clock.open_clock) and decoding uses.
 MIXER_RATE = 44100
 MIXER_FORMAT = (MIXER_RATE, -16, 2)
 #: Analysis sample rate: the mixer's, halved.

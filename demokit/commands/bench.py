@@ -30,7 +30,7 @@ import argparse
 import json
 from pathlib import Path
 
-from demokit import bench, bench_llvmpipe, bench_suites
+from demokit.bench import llvmpipe, raster, suites
 from demokit.commands._options import add_threads, parse_size
 from demokit.errors import UsageError
 from demokit.raster import SHADINGS, threads
@@ -54,9 +54,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--suite",
         action="append",
-        choices=[*bench_suites.SUITES, "all", "llvmpipe"],
+        choices=[*suites.SUITES, "all", "llvmpipe"],
         metavar="NAME",
-        help=f"what to time (repeatable): {', '.join(bench_suites.SUITES)}, all of those, or llvmpipe (default: raster)",
+        help=f"what to time (repeatable): {', '.join(suites.SUITES)}, all of those, or llvmpipe (default: raster)",
     )
     parser.add_argument(
         "--assets", type=Path, metavar="DIR", help="folder with LUDWIG.ASC/.VUE, TEXTURE.BMP (llvmpipe)"
@@ -64,19 +64,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    sizes = [parse_size(s) for s in args.size] if args.size else list(bench.SIZES)
+    sizes = [parse_size(s) for s in args.size] if args.size else list(raster.SIZES)
     shadings = list(dict.fromkeys(args.shading)) if args.shading else list(SHADINGS)
     if args.runs < 1:
         raise UsageError(f"bad --runs {args.runs}: expected at least 1")
     chosen = args.suite or ["raster"]
-    suites = list(bench_suites.SUITES) if "all" in chosen else list(dict.fromkeys(chosen))
+    wanted = list(suites.SUITES) if "all" in chosen else list(dict.fromkeys(chosen))
     rows = []
-    if "raster" in suites:
+    if "raster" in wanted:
         rows += _raster(sizes, shadings, args.runs, args.json)
-    if "llvmpipe" in suites:
+    if "llvmpipe" in wanted:
         rows += _llvmpipe(args.assets, [parse_size(s) for s in args.size] if args.size else None, args.runs, args.json)
-    for name in (s for s in suites if s not in ("raster", "llvmpipe")):
-        result = {"suite": name, **bench_suites.run(name, sizes[0] if args.size else None)}
+    for name in (s for s in wanted if s not in ("raster", "llvmpipe")):
+        result = {"suite": name, **suites.run(name, sizes[0] if args.size else None)}
         rows.append(result)
         if not args.json:
             print(f"\n{name}: " + "  ".join(f"{k} {_fmt(v)}" for k, v in result.items() if k != "suite"), flush=True)
@@ -97,7 +97,7 @@ def _raster(sizes, shadings, runs: int, quiet: bool) -> list[dict]:
     if not quiet:
         print(head)
         print("-" * len(head))
-    for r in bench.run(sizes, shadings, runs):
+    for r in raster.run(sizes, shadings, runs):
         rows.append(r)
         if not quiet:
             print(
@@ -107,8 +107,8 @@ def _raster(sizes, shadings, runs: int, quiet: bool) -> list[dict]:
             )
     if not quiet:
         print(f"\nthreads: {threads.now()} (choose with --threads N or ${threads.ENV})")
-        one, _ = bench.startup([shadings[0]])
-        every, inner = bench.startup(shadings)
+        one, _ = raster.startup([shadings[0]])
+        every, inner = raster.startup(shadings)
         print(
             f"\nfresh process, first frame ({shadings[0]}): {one:.2f} s wall; "
             f"one frame of each of {len(shadings)} shadings: {every:.2f} s wall ({inner:.2f} s after interpreter start)"
@@ -123,7 +123,7 @@ def _llvmpipe(folder: Path | None, sizes, runs: int, quiet: bool) -> list[dict]:
         import moderngl  # noqa: F401
     except ImportError:
         raise UsageError("--suite llvmpipe needs moderngl: pip install 'demokit[bench]'") from None
-    rows = bench_llvmpipe.run(folder, sizes or bench_llvmpipe.SIZES, runs)
+    rows = llvmpipe.run(folder, sizes or llvmpipe.SIZES, runs)
     if not quiet:
         for r in rows:
             print(

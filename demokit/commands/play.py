@@ -56,8 +56,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from demokit.display import NoDisplayError
     from demokit.player import play
+    from demokit.player.display import NoDisplayError
     from demokit.script import load_demo
 
     demo = at_size(scriptargs.load(args), args.size)

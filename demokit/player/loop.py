@@ -2,7 +2,7 @@
 
 :class:`Player` is one demo being played. :meth:`Player.step` is one iteration (check the
 files, handle key names, read the clock, render, present) and needs no window, so a test
-drives it with a :class:`~demokit.clock.FixedClock` and compares its frames with the
+drives it with a :class:`~demokit.player.clock.FixedClock` and compares its frames with the
 renderer's. The frame comes from ``Runner.render(t, fb)`` exactly as ``demokit render``
 draws it; only the overlay and the error box are drawn on the screen above it.
 
@@ -31,9 +31,9 @@ from pathlib import Path
 
 from demokit import warmup
 from demokit.audio import overlay as audio_overlay
-from demokit.clock import Clock, open_clock
 from demokit.errors import InputError, InputErrors
 from demokit.framebuffer import Framebuffer
+from demokit.player.clock import Clock, open_clock
 from demokit.plugins import PLUGIN_FAULTS
 from demokit.runner import Runner, sample_times
 from demokit.script import Demo, load_demo
@@ -385,7 +385,7 @@ def play(
     sync=None,
 ) -> int:
     """Play ``demo`` in a window until Esc (raises NoDisplayError without a screen)."""
-    from demokit.display import Display
+    from demokit.player.display import Display
     from demokit.sync.framelog import FrameLog
 
     def log(line: str) -> None:

@@ -1,6 +1,6 @@
 """The window of ``demokit scene``: plays a scene's animation, Space pause, ←/→ step, Esc quit.
 
-It shows frames through the player's :class:`~demokit.display.Display` (crisp integer
+It shows frames through the player's :class:`~demokit.player.display.Display` (crisp integer
 scaling, the same key names), with the frame number in the overlay. Without a real
 display, an SDL headless driver included, it refuses with an :class:`InputError` that
 points to ``-o``: an invisible preview window would only hang.
@@ -22,7 +22,7 @@ NO_DISPLAY = "no display to open the preview window on; render a frame to a PNG 
 
 def open_display(width: int, height: int, title: str):
     """A window for ``width``×``height`` frames, or InputError when there is no screen."""
-    from demokit.display import HEADLESS_DRIVERS, Display, NoDisplayError
+    from demokit.player.display import HEADLESS_DRIVERS, Display, NoDisplayError
 
     if os.environ.get("SDL_VIDEODRIVER", "").lower() in HEADLESS_DRIVERS:
         raise InputError(NO_DISPLAY)

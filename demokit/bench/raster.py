@@ -148,7 +148,7 @@ def run(sizes=SIZES, shadings=SHADINGS, runs: int = 7):
 STARTUP_SCRIPT = """
 import sys, time
 t0 = time.perf_counter()
-from demokit.bench import first_frames
+from demokit.bench.raster import first_frames
 first_frames(shadings=sys.argv[1:])
 print(time.perf_counter() - t0)
 """

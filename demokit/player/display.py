@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 import os
 import sys
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -335,30 +334,3 @@ class Display:
 
     def close(self) -> None:
         pygame.display.quit()
-
-
-def bench_present(
-    width: int = 320, height: int = 200, screen: tuple[int, int] = (1920, 1080), frames: int = 200
-) -> dict[str, float]:
-    """Median milliseconds to present one frame on a ``screen``-sized window.
-
-    Runs on whatever video driver SDL picks (set ``SDL_VIDEODRIVER=dummy`` for a headless
-    figure). Returns ``{"direct_ms", "sdl_ms", "scale"}``: the numba path, pygame's
-    8-bit surface path, and the vertical factor used.
-    """
-    disp = Display(width, height, fullscreen=False, window_size=screen, title="demokit bench")
-    rng = np.random.default_rng(1)
-    pixels = rng.integers(0, 256, (height, width), dtype=np.uint8)
-    palette = rng.integers(0, 256, (256, 3), dtype=np.uint8)
-    result: dict[str, float] = {"scale": float(disp.layout.sy)}
-    for key, direct in (("direct_ms", True), ("sdl_ms", False)):
-        disp._direct = direct
-        disp.present(pixels, palette)
-        times = []
-        for _ in range(frames):
-            t0 = time.perf_counter()
-            disp.present(pixels, palette)
-            times.append(time.perf_counter() - t0)
-        result[key] = float(np.median(times) * 1000.0)
-    disp.close()
-    return result

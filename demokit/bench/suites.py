@@ -19,8 +19,8 @@ SUITES = ("raster", "timeline", "present", "video", "demo", "player")
 
 
 def timeline() -> dict[str, float]:
-    """Evaluating 200 clips with 5000 keys per frame (see :func:`demokit.timeline.bench_timeline`)."""
-    from demokit.timeline import bench_timeline
+    """Evaluating 200 clips with 5000 keys per frame (see :func:`demokit.bench.parts.bench_timeline`)."""
+    from demokit.bench.parts import bench_timeline
 
     return bench_timeline()
 
@@ -37,14 +37,14 @@ def _video_driver() -> dict[str, float]:
 def present() -> dict[str, float]:
     """Presenting a 320×200 frame on a 1920×1080 window (numba path and pygame's path)."""
     driver = _video_driver()
-    from demokit.display import bench_present
+    from demokit.bench.parts import bench_present
 
     return {**bench_present(), **driver}
 
 
 def video() -> dict[str, float]:
     """What mp4 output adds per 320×200 frame (pipe and encode, wall time)."""
-    from demokit.export import bench_video
+    from demokit.bench.parts import bench_video
 
     return bench_video()
 
@@ -73,8 +73,8 @@ def demo(fps: float = 60.0) -> dict[str, float]:
     60 fps to mp4 with the music, the whole command's work but process start.
     """
     from demokit import export
-    from demokit.clock import FixedClock
     from demokit.framebuffer import Framebuffer
+    from demokit.player.clock import FixedClock
     from demokit.runner import Runner
 
     d = _default_demo()
@@ -108,10 +108,10 @@ def player(
     other work, what the frames cost rather than how long they waited). Uses whatever SDL
     video driver is set (dummy: headless)."""
     driver = _video_driver()
-    from demokit.clock import FixedClock
     from demokit.commands._options import at_size
-    from demokit.display import Display
     from demokit.player import Player
+    from demokit.player.clock import FixedClock
+    from demokit.player.display import Display
 
     d = at_size(_default_demo(), size)
     window = size or window
