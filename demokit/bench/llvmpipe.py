@@ -108,7 +108,7 @@ class LlvmpipeScene:
         self.fbo = self.ctx.simple_framebuffer((width, height), components=4)
         palette = Framebuffer(1, 1)
         renderer.install_palette(palette)
-        look = renderer.materials.look(renderer.meshes[0].batches[0].material)
+        look = renderer.materials.look(renderer.meshes[0].groups[0].material)
         rgb = np.ascontiguousarray(palette.palette[look.texture].astype(np.uint8))  # rows are v, as in demokit
         self.tex = self.ctx.texture((256, 256), 3, rgb.tobytes())
         self.tex.filter = (moderngl.NEAREST, moderngl.NEAREST)

@@ -30,7 +30,7 @@ UV_MODES = ("texture_affine", "texture_persp", "texture_gouraud")
 
 
 @dataclass
-class Batch:
+class MaterialGroup:
     """The faces of one material: indices into the mesh's faces and their triangles."""
 
     material: str | None
@@ -57,7 +57,7 @@ class PreparedMesh:
     face_surface: lighting.Surface
     planes: np.ndarray
     uv: np.ndarray | None
-    batches: list[Batch]
+    groups: list[MaterialGroup]
     centre: np.ndarray
     radius: float
     v_up: bool = True
@@ -85,7 +85,7 @@ class PreparedMesh:
             lighting.Surface.of(centroids, fn),
             face_planes(verts0, faces0, fn),
             uv,
-            _batches(mesh, split.faces),
+            _material_groups(mesh, split.faces),
             centre,
             radius,
             v_up,
@@ -104,15 +104,15 @@ def _bounding_sphere(points: np.ndarray) -> tuple[np.ndarray, float]:
     return centre, float(np.sqrt(((points - centre) ** 2).sum(axis=1).max()))
 
 
-def _batches(mesh: model.Mesh, faces: np.ndarray) -> list[Batch]:
+def _material_groups(mesh: model.Mesh, faces: np.ndarray) -> list[MaterialGroup]:
     fm = mesh.face_material
     if fm is None or not mesh.materials:
-        return [Batch(None, np.arange(len(faces)), faces.astype(np.int64))]
+        return [MaterialGroup(None, np.arange(len(faces)), faces.astype(np.int64))]
     out = []
     for mi in np.unique(fm):
         idx = np.nonzero(fm == mi)[0]
         name = mesh.materials[mi] if 0 <= mi < len(mesh.materials) else None
-        out.append(Batch(name, idx, faces[idx].astype(np.int64)))
+        out.append(MaterialGroup(name, idx, faces[idx].astype(np.int64)))
     return out
 
 
@@ -166,19 +166,19 @@ def draw_object(
     cam_xyz = mesh.vertices @ m.T + t
     attrs = _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong or {})
     drawn = 0
-    for batch in mesh.batches:
-        shown = visible if len(mesh.batches) == 1 else visible[batch.faces]
-        tris = np.compress(shown, batch.tris, axis=0)
+    for group in mesh.groups:
+        shown = visible if len(mesh.groups) == 1 else visible[group.faces]
+        tris = np.compress(shown, group.tris, axis=0)
         if len(tris):
-            look = materials.look(batch.material)
-            faces = np.compress(shown, batch.faces) if mode == "flat" else None
-            args = _batch_inputs(mode, attrs, look, materials, mesh, faces)
+            look = materials.look(group.material)
+            faces = np.compress(shown, group.faces) if mode == "flat" else None
+            args = _group_inputs(mode, attrs, look, materials, mesh, faces)
             drawn += draw_mesh(fb, cam_xyz, tris, mode, view.projection, cull=False, **args)
     return drawn
 
 
 def _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong) -> dict:
-    """The per-vertex (flat: per-face) attributes a shading mode reads, shared by batches."""
+    """The per-vertex (flat: per-face) attributes a shading mode reads, shared by the material groups."""
     if mode == "flat":
         return {"face_intensity": _lit(mesh.face_surface, pose, inv, lights)}
     if mode in LIT_MODES:
@@ -192,7 +192,7 @@ def _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong
     return {}
 
 
-def _batch_inputs(mode, attrs, look, materials: Materials, mesh: PreparedMesh, faces: np.ndarray | None) -> dict:
+def _group_inputs(mode, attrs, look, materials: Materials, mesh: PreparedMesh, faces: np.ndarray | None) -> dict:
     """Keyword arguments of draw_mesh for one material's faces (``faces``: their indices, flat only)."""
     table = materials.shade_table
     if mode == "flat":

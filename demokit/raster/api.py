@@ -16,8 +16,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from demokit.raster import bands, batch, clip, threads
-from demokit.raster.batch import SPEC_STEPS
+from demokit.raster import bands, clip, kernel, threads
+from demokit.raster.kernel import SPEC_STEPS
 
 SHADINGS = ("flat", "gouraud", "texture_affine", "texture_persp", "texture_gouraud", "envmap", "phong_env", "phong")
 
@@ -93,7 +93,7 @@ class PhongLight:
 
 
 @dataclass
-class _Batch:
+class KernelInputs:
     """Everything the raster kernel takes besides geometry, in its compiled types."""
 
     colors: np.ndarray
@@ -144,11 +144,11 @@ def _sample(values: np.ndarray) -> str:
     return f"{flat[:4].tolist()}{' …' if flat.size > 4 else ''} ({values.dtype})"
 
 
-def _batch(
+def _kernel_inputs(
     shading, n_verts, n_tris, color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong, lead=None
 ):
     """Check a shading's attributes and pack them into one (V, K) array, the columns of
-    :func:`batch.attributes` (after ``lead``'s, when given: ``draw_mesh``'s positions)."""
+    :func:`kernel.attributes` (after ``lead``'s, when given: ``draw_mesh``'s positions)."""
     if shading not in SHADINGS:
         raise ValueError(f"unknown shading {shading!r}; expected one of {', '.join(SHADINGS)}")
     mode = SHADINGS.index(shading)
@@ -182,11 +182,13 @@ def _batch(
         _need(shading, normals=normals, phong=phong)
         given["normals"] = _array(normals, "normals", np.float64, (n_verts, 3))
         light, spec = phong.arrays(table.shape[0])
-    names = batch.attributes(mode, textured)
+    names = kernel.attributes(mode, textured)
     cols = ([] if lead is None else [lead]) + [given[name] for name in names]
     width = sum(_WIDTH[name] for name in names) + (0 if lead is None else lead.shape[1])
     attr = np.concatenate(cols, axis=1) if cols else np.empty((n_verts, width))
-    return _Batch(_face_colors(color, n_tris), attr, batch.compiled(mode, textured), tex, env, table, light, spec)
+    return KernelInputs(
+        _face_colors(color, n_tris), attr, kernel.compiled(mode, textured), tex, env, table, light, spec
+    )
 
 
 def _target(fb) -> tuple[np.ndarray, np.ndarray]:
@@ -235,7 +237,7 @@ def _bounds(lo: int, hi: int, n: int) -> list[int]:
     return [int(b) for b in np.linspace(lo, hi, n + 1).round()]
 
 
-def _raster(fb, xy, inv_z, tris, b: _Batch, ztest, zwrite, cull, span) -> int:
+def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> int:
     if not (isinstance(span, (int, np.integer)) and 1 <= span <= MAX_SPAN):
         raise ValueError(f"span must be a whole number of pixels from 1 to {MAX_SPAN}, got {span!r}")
     pixels, zbuf = _target(fb)
@@ -307,7 +309,9 @@ def draw_triangles(
     n_verts = xy.shape[0]
     inv_z = _array(inv_z, "inv_z", np.float64, (n_verts,))
     tris = _triangles(tris, n_verts)
-    b = _batch(shading, n_verts, len(tris), color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong)
+    b = _kernel_inputs(
+        shading, n_verts, len(tris), color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong
+    )
     if len(tris) == 0:
         return 0
     return _raster(fb, xy, inv_z, tris, b, ztest, zwrite, cull, span)
@@ -339,7 +343,7 @@ def draw_mesh(
     xyz = _array(cam_xyz, "cam_xyz", np.float64, (None, 3))
     n_verts = xyz.shape[0]
     tris = _triangles(tris, n_verts)
-    b = _batch(
+    b = _kernel_inputs(
         shading,
         n_verts,
         len(tris),
