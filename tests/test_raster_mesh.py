@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from demokit.framebuffer import Framebuffer
-from demokit.raster import PhongLight, Projection, draw_mesh, draw_triangles
+from demokit.raster import SHADINGS, PhongLight, Projection, draw_mesh, draw_triangles
 from demokit.raster import reference as ref
 
 W, H = 64, 48
@@ -141,16 +141,7 @@ def test_every_shading_draws_through_draw_mesh():
         normals=np.tile([0.0, 0.0, -1.0], (4, 1)),
         phong=PhongLight((0, 0, -1), (0, 0, -1)),
     )
-    for shading in (
-        "flat",
-        "gouraud",
-        "texture_affine",
-        "texture_persp",
-        "texture_gouraud",
-        "envmap",
-        "phong_env",
-        "phong",
-    ):
+    for shading in SHADINGS:
         fb = Framebuffer(W, H)
         args = dict(kw)
         if shading == "envmap":
