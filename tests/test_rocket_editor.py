@@ -91,7 +91,7 @@ def rendered(folder: Path, t: float, env) -> str:
     out = folder / f"render-{t!r}"
     subprocess.run(
         [sys.executable, "-m", "demokit", "render", str(folder / "demo.yaml"), "-o", str(out)]
-        + ["--start", repr(t), "--end", repr(t + 0.001)],
+        + ["--start", repr(t), "--end", repr(t + 0.001), "--force"],  # the same time is rendered again after the save
         check=True,
         env=env,
         capture_output=True,
