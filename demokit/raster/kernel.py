@@ -1,47 +1,9 @@
-"""Stage 2, the batch kernels: every triangle of a mesh in one numba call, one kernel per shading.
+"""The raster kernel: every triangle of a batch in one numba call, one kernel per shading.
 
-:func:`compiled` builds a kernel for one shading mode (and, for phong_env and phong,
-with or without a texture) from one source: the mode's flags are closure constants, so
-numba compiles away every branch, plane and attribute the mode does not use, and all
-per-triangle state lives in scalar locals (registers), not small arrays.
-
-Per triangle: reject what cannot draw (bad index, non-finite or beyond-guard vertex, zero
-area on the grid, back face when culling, no pixel centre in its bounding box), orient it
-(E > 0 inside), rotate its vertices to a canonical start (top-most, then left-most) so any
-vertex order gives the same bits, and set up every attribute as a screen-space plane
-``a0 + gx dx + gy dy`` relative to that start vertex. The rows are walked in two segments,
-above and below the middle vertex, each bounded by one left and one right edge
-(:mod:`.edges`); the edge that continues into the lower segment keeps its exact DDA state.
-
-Triangles are drawn in chunks of at least ``CHUNK`` rows, in three stages: the edge walk
-of each triangle, which also evaluates every attribute exactly at each row's first pixel
-centre (the sub-pixel prestep ``ceil(y) - y`` and the sub-texel prestep ``ceil(x) - x`` in
-one step, no error accumulated between rows) and stores the row's set-up; in perspective
-modes the exact divisions at every row's first pixel and the end of its first run, for
-all rows of the chunk in one vectorised loop (:func:`perspective_rows`: eight rows per
-instruction; a triangle has too few rows for that); then the pixel loops, triangle by
-triangle in the input order, so the output is that of drawing one triangle at a time.
-The set-up loops have no data-dependent branch, so the set-up of many rows is in flight
-at once instead of waiting behind each row's pixel loop; the pixel loop is what
-mispredicts. In perspective modes its trip count is hidden from LLVM (see ``opaque``),
-which would otherwise unroll it four times: on runs of a few pixels that costs a second
-mispredicted exit (the other modes' rows are long at high resolutions, where it pays).
-
-Inner loops step 1/z as float64 (stored as float32) and everything else in 16.16 fixed
-point: texture coordinates wrap with ``& 255`` so no texel index can leave 0..255, and
-a shade level ``g >> 16`` is clamped at both ends of the run so it stays in range in
-between. The only data-dependent branch is the z-test (pass when 1/z >= stored, so a
-second pass over the same geometry draws); ``ztest``/``zwrite`` are loop-invariant.
-Perspective modes interpolate (u - u0)/z, (v - v0)/z and 1/z; every ``span`` pixels they
-divide and step u, v linearly in between (the last, shorter run ends on its own last
-pixel, so every division is inside the triangle); the division for the next run is issued
-before the current run's pixels, so it overlaps them. Subtracting the start vertex's u0
-keeps a constant coordinate exactly constant. Indices into the flat arrays are unsigned
-(no negative-index wraparound code in the loops).
-
-The loops are written out in the kernel on purpose: a numba call per row costs more than
-a small triangle's row of pixels, and passing arrays to helpers costs reference counting
-(the one helper, :func:`perspective_rows`, is called once per chunk).
+:func:`compiled` builds it for one shading mode from one source (the mode's flags are
+closure constants, so numba compiles away what the mode does not use). How a triangle is
+set up, walked and shaded, and why the loops are written as they are: docs/rasterizer.md,
+"The kernel".
 """
 
 from __future__ import annotations
