@@ -128,3 +128,12 @@ def test_exe_never_replaces_a_folder_it_did_not_write(tmp_path, capsys):
     (precious / "sunrise").write_text("an earlier build")
     assert main(["pack", "--exe", "-o", str(precious)]) == 2
     assert "add --force" in capsys.readouterr().err
+
+
+def test_an_archive_that_cannot_be_written_is_one_line(demo, capsys, tmp_path):
+    script, extra = demo
+    out = tmp_path / "nodir" / "sunrise.zip"
+    code = main(["pack", str(script), "--assets", str(extra), "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 1 and err == f"{out}: cannot write here: folder {out.parent} does not exist\n"
+    assert not out.parent.exists()

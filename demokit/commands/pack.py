@@ -23,8 +23,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from demokit import scriptargs
-from demokit.atomic import same_file
+from demokit import atomic, scriptargs
 from demokit.errors import UsageError
 
 
@@ -43,7 +42,8 @@ def _check_output(args: argparse.Namespace, inputs: list[Path]) -> None:
     if args.exe and out.exists() and not out.is_dir():
         raise UsageError(f"-o {out}: exists and is not a folder")
     if any(
-        same_file(out, p) or (args.exe and out.is_dir() and p.resolve().is_relative_to(out.resolve())) for p in inputs
+        atomic.same_file(out, p) or (args.exe and out.is_dir() and p.resolve().is_relative_to(out.resolve()))
+        for p in inputs
     ):
         raise UsageError(f"-o {out}: is one of the demo's files (or holds them); choose another output")
     if args.exe and out.is_dir() and any(out.iterdir()) and not _earlier_build(out):
@@ -72,13 +72,19 @@ def run(args: argparse.Namespace) -> int:
     _check_output(args, list(found.files.values()))
     size = sum(p.stat().st_size for p in found.files.values())
     if not args.exe:
-        write_archive(found, args.output)
+        try:
+            write_archive(found, args.output)
+        except OSError as e:
+            raise atomic.write_error(e, args.output) from None
         print(f"wrote {args.output}: {len(found.files)} files, {size} bytes unpacked, {len(found.effects)} effects")
         return 0
     from demokit.pack.exe import build
 
     name = args.output.resolve().name or Path(found.script).stem
-    exe = build(found, name, args.output, video=args.video)
+    try:
+        exe = build(found, name, args.output, video=args.video)
+    except OSError as e:
+        raise atomic.write_error(e, args.output) from None
     total = sum(p.stat().st_size for p in args.output.rglob("*") if p.is_file() and not p.is_symlink())
     print(f"wrote {exe} ({total / 2**20:.0f} MiB folder); run it, or {exe} --window, or {exe} --render OUT")
     return 0

@@ -16,6 +16,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from demokit import atomic
 from demokit.errors import InputError
 from demokit.pack import app
 from demokit.pack.archive import archive_bytes
@@ -97,7 +98,7 @@ def build(collection: Collection, name: str, output: Path, video: bool = False) 
         if proc.returncode != 0:
             lines = [line for line in proc.stderr.splitlines() if line.strip()]
             raise InputError(f"PyInstaller failed: {lines[-1] if lines else f'exit code {proc.returncode}'}")
-        if output.exists():
-            shutil.rmtree(output)
-        shutil.move(str(work / "dist" / name), output)
+        new = atomic.folder_beside(output)  # swapped in complete: a failure keeps an earlier build
+        shutil.copytree(work / "dist" / name, new, symlinks=True, dirs_exist_ok=True)
+        atomic.swap_folder(new, output)
     return output / (name + (".exe" if sys.platform == "win32" else ""))
