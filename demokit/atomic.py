@@ -65,9 +65,9 @@ def refuse_unsafe(out: Path, inputs: Sequence[Path], force: bool) -> None:
     """UsageError if ``out`` is one of ``inputs`` (never allowed) or exists and ``force`` is off."""
     for p in inputs:
         if same_file(out, p):
-            raise UsageError(f"-o {out}: that is an input ({p}); choose another output")
+            raise UsageError(f"-o {out}: is also an input ({p}); refusing to overwrite an input")
     if (out.exists() or out.is_symlink()) and not force:
-        raise UsageError(f"-o {out}: exists; add --force to replace it")
+        raise UsageError(f"-o {out}: already exists; add --force to replace it")
 
 
 def write_error(error: OSError, out: Path) -> InputError:

@@ -14,12 +14,9 @@ from demokit.errors import InputError, UsageError
 
 
 def check_output(output: Path, inputs: list[Path], force: bool) -> None:
-    """Refuse an output that is one of the inputs, or that exists (unless ``force``)."""
-    for src in inputs:
-        if atomic.same_file(output, src):
-            raise UsageError(f"output {output} is also an input; refusing to overwrite an input")
-    if output.exists() and not force:
-        raise UsageError(f"output {output} exists; use --force to replace it")
+    """Refuse an output that is one of the inputs, that exists (unless ``force``), or that
+    is a folder or in none."""
+    atomic.refuse_unsafe(output, inputs, force)
     if output.is_dir():
         raise UsageError(f"output {output} is a folder, expected a file name")
     if not output.parent.is_dir():
