@@ -102,7 +102,7 @@ class Scene3D(Effect):
             self.drawer = SceneDrawer(
                 scene,
                 vue,
-                textures={**getattr(scene, "textures", {}), **{m: cache[p] for m, p in paths.items()}},
+                textures={m: cache[p] for m, p in paths.items()},
                 default_texture=cache[default] if default else None,
                 shading=setting(ctx, self, "shading"),
                 palette_range=ctx.palette_range,

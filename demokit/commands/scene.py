@@ -83,9 +83,10 @@ def build_drawer(args):
             loaded[path] = load_texture(path)
         return loaded[path]
 
-    textures = {**getattr(scene, "textures", {}), **{m: tex(p) for m, p in by_material.items()}}
+    textures = {m: tex(p) for m, p in by_material.items()}
     default = tex(default_path) if default_path else None
-    shading = args.shading or ("texture_gouraud" if textures or default is not None else "gouraud")
+    textured = textures or getattr(scene, "textures", None) or default is not None
+    shading = args.shading or ("texture_gouraud" if textured else "gouraud")
     try:
         background = pal.parse_colour(args.background)
     except ValueError as e:

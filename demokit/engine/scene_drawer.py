@@ -36,8 +36,8 @@ def auto_camera(scene: model.Scene, fov: float = model.lens_to_fov(50.0)) -> Cam
 class SceneDrawer:
     """Draws ``scene`` animated by ``vue`` into framebuffers.
 
-    ``textures`` maps material names to ``(pixels, palette)``; ``default_texture`` covers
-    the rest. ``camera`` names an ASC camera to use instead of the VUE viewport; ``fov``
+    ``textures`` maps material names to ``(pixels, palette)``, over the scene's own (an
+    imported glTF/OBJ scene brings its textures); ``default_texture`` covers the rest. ``camera`` names an ASC camera to use instead of the VUE viewport; ``fov``
     (degrees, horizontal) overrides the lens. Without lights in the scene a headlight
     (an omni light at the eye) keeps it visible. Colours go to ``palette_range`` only.
     """
@@ -66,7 +66,8 @@ class SceneDrawer:
         self.playback = Playback(scene, vue, transpose_1998)
         self.meshes = [PreparedMesh.from_mesh(m) for m in scene.meshes]
         names = [n for m in scene.meshes for n in m.materials]
-        self.materials = mat.build(names, textures or {}, default_texture, shading, palette_range, background)
+        textures = {**getattr(scene, "textures", {}), **(textures or {})}
+        self.materials = mat.build(names, textures, default_texture, shading, palette_range, background)
         self._fixed_camera = self._named_camera(camera) if camera else None
         self._fallback_camera = auto_camera(scene) if not scene.cameras else Camera.from_model(scene.cameras[0])
 
