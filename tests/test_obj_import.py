@@ -68,6 +68,19 @@ def test_polygons_groups_negative_indices_and_materials(cube):
     assert tex[1][tex[0][128, 128]].tolist() == [0, 200, 0], "map_Kd image, Kd not multiplied in"
 
 
+def test_a_byte_order_mark_and_libraries_in_other_folders(cube):
+    """An editor's UTF-8 BOM does not hide the first line, and each library's textures are
+    found beside that library."""
+    other = cube.parent / "other"
+    other.mkdir()
+    (other / "o.mtl").write_text("newmtl blue\nKd 0 0 1\n")
+    cube.write_bytes(b"\xef\xbb\xbf" + CUBE_TOP.replace("mtllib m.mtl", "mtllib m.mtl other/o.mtl").encode())
+    scene = load_scene(cube)
+    assert set(scene.textures) == {"red", "tex", "blue"}
+    tex = scene.textures["tex"]
+    assert tex[1][tex[0][128, 128]].tolist() == [0, 200, 0]
+
+
 def test_smoothing_groups_become_bit_masks(cube):
     base, roof = load_scene(cube).meshes
     assert base.smoothing.tolist() == [1, 1]

@@ -24,10 +24,7 @@ def load_texture(path: str | Path, size: int = 256) -> tuple[np.ndarray, np.ndar
     path = Path(path)
     data = read_bytes(path)
     try:
-        if is_8bit_bmp(data):
-            pixels, palette = parse_bmp(data)
-            return resize_nearest(pixels, size), palette
-        return _via_pygame(str(path), size)
+        return texture_from_bytes(data, path.name, size)  # the bytes read once, not again by pygame
     except InputError as e:
         raise e.at(path) from None
 

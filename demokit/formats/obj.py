@@ -176,7 +176,7 @@ def load_obj(path: str | Path) -> ImportedScene:
     """An OBJ file with its MTL libraries and their textures, read from beside it."""
     path = Path(path)
     try:
-        data = parse_obj(read_bytes(path).decode("utf-8", errors="replace"))
+        data = parse_obj(_text(path))
     except InputError as e:
         raise (e if e.file is not None else e.at(path)) from None
     scene = ImportedScene(meshes=build_meshes(data), ambient=np.full(3, AMBIENT), source=path)
@@ -186,15 +186,22 @@ def load_obj(path: str | Path) -> ImportedScene:
         if not mtl_path.is_file():
             raise InputError(f"mtllib {name!r}: no such file beside the OBJ", path, line, 1)
         try:
-            materials |= parse_mtl(read_bytes(mtl_path).decode("utf-8", errors="replace"))
+            library = parse_mtl(_text(mtl_path))
         except InputError as e:
             raise e.at(mtl_path) from None
-        scene.textures |= material_textures(materials, functools.partial(_texture, mtl_path))
+        materials |= library
+        # each library's textures are found beside that library, and loaded once
+        scene.textures |= material_textures(library, functools.partial(_texture, mtl_path))
     used = {n for m in scene.meshes for n in m.materials}
     missing = sorted(used - set(materials))
     if missing:
         scene.notes.append(f"materials not in any MTL library, drawn in default colours: {', '.join(missing)}")
     return scene
+
+
+def _text(path: Path) -> str:
+    """An OBJ or MTL file as text: NUL bytes refused at their position, a UTF-8 byte-order mark dropped."""
+    return read_bytes(path, text=True).decode("utf-8-sig", errors="replace")
 
 
 def _texture(mtl_path: Path, material: MtlMaterial):
