@@ -115,27 +115,28 @@ class Text(Effect):
             self._masks = {(visible, size): masks if masks is not None else font.line_masks(text)}
         return self._masks[visible, size]
 
-    def _layout(self, px: float) -> tuple[list[int], float, float]:
-        """(finished line widths, line height, draw scale): alignment uses the whole text."""
+    def _layout(self, px: float) -> tuple[list[int], float, float, float]:
+        """(finished line widths, line height, draw scale, font size): alignment uses the whole
+        text, measured from its masks (which :meth:`_lines` then reuses when all is shown)."""
         if self.font is None:
-            return self.widths, float(font.HEIGHT), px
+            return self.widths, float(font.HEIGHT), px, 0.0
         size, scale = native_size(self.font, px)
         if size not in self._font_layout:
-            masks, height = line_levels(self.font, self.text.split("\n"), size, self.levels)
-            self._font_layout = {size: ([m.shape[1] for m in masks], height)}
+            masks = self._lines(len(self.text), size)
+            self._font_layout = {size: ([m.shape[1] for m in masks], masks[0].shape[0])}
         widths, height = self._font_layout[size]
-        return widths, float(height), scale
+        return widths, float(height), scale, size
 
     def draw(self, frame: Frame) -> None:
         p, fb = frame.params, frame.fb
         unit = fb.width / 320.0
         px = float(p["size"] if self.font else p["scale"]) * unit
-        widths, height, scale = self._layout(px)
+        widths, height, scale, size = self._layout(px)
         gap = int(p["line_gap"]) * (unit if self.font else scale)
         visible = len(self.text)
         if self.mode == "typewriter":
             visible = min(int(frame.local * float(p["cps"])), visible)
-        lines = self._lines(visible, native_size(self.font, px)[0] if self.font else 0.0)
+        lines = self._lines(visible, size)
         pitch = height * scale + gap
         block = pitch * len(self.text.split("\n")) - gap
         ax, ay = float(p["x"]) * fb.width, float(p["y"]) * fb.height - block / 2.0
