@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     if "raster" in wanted:
         rows += _raster(sizes, shadings, args.runs, args.json)
     if "llvmpipe" in wanted:
-        rows += _llvmpipe(args.assets, [parse_size(s) for s in args.size] if args.size else None, args.runs, args.json)
+        rows += _llvmpipe(args.assets, sizes if args.size else None, args.runs, args.json)
     for name in (s for s in wanted if s not in ("raster", "llvmpipe")):
         result = {"suite": name, **suites.run(name, sizes[0] if args.size else None)}
         rows.append(result)

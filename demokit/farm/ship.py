@@ -6,7 +6,7 @@ import hashlib
 from pathlib import Path
 
 from demokit.errors import InputError, InputErrors
-from demokit.pack import archive_bytes, collect, open_archive
+from demokit.pack import archive_bytes, collect
 
 
 def demo_archive(demo) -> bytes:
@@ -20,8 +20,3 @@ def demo_archive(demo) -> bytes:
 def digest(archive: bytes) -> str:
     """The archive's identity: a worker opens each archive once."""
     return hashlib.sha256(archive).hexdigest()
-
-
-def open_demo(archive: bytes, folder: Path) -> Path:
-    """Unpack (checked, as ``demokit pack`` does) into a new folder inside ``folder``: the script."""
-    return open_archive(archive, folder)

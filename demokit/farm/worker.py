@@ -10,7 +10,7 @@ import numpy as np
 
 from demokit.errors import InputError, InputErrors
 from demokit.export import drawn_frames
-from demokit.farm import ship
+from demokit.pack import open_archive
 from demokit.runner import Runner
 from demokit.script import load_demo
 
@@ -44,7 +44,7 @@ def _runner(archive: bytes, digest: str) -> Runner:
             folder.cleanup()
         _opened.clear()
         folder = tempfile.TemporaryDirectory(prefix="demokit-farm-")
-        script = ship.open_demo(archive, Path(folder.name))
+        script = open_archive(archive, Path(folder.name))  # checked as `demokit pack` does
         _unpacked[:] = [script.parent]
         _opened[digest] = (Runner(load_demo(script)), folder)
     return _opened[digest][0]

@@ -11,10 +11,9 @@ from __future__ import annotations
 import os
 import time
 
+from demokit.engine.playback import CLIP_FPS
 from demokit.errors import InputError
 
-#: 3D Studio's default animation rate.
-FPS = 30.0
 #: Frames shown per second by the preview loop.
 REFRESH = 60.0
 NO_DISPLAY = "no display to open the preview window on; render a frame to a PNG with -o OUT.png instead"
@@ -61,6 +60,6 @@ def play(drawer, fb, display, start: float = 0.0, max_frames: int | None = None)
         time.sleep(max(0.0, 1.0 / REFRESH - (time.monotonic() - before)))
         now = time.monotonic()
         if not paused and last > first:
-            frame = first + (frame - first + (now - before) * FPS) % (last - first)
+            frame = first + (frame - first + (now - before) * CLIP_FPS) % (last - first)
         before = now
     return frame
