@@ -10,7 +10,6 @@ and make one numba call per batch.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -22,7 +21,6 @@ from demokit.raster.kernel import SPEC_STEPS
 SHADINGS = ("flat", "gouraud", "texture_affine", "texture_persp", "texture_gouraud", "envmap", "phong_env", "phong")
 
 _NO_TEXTURE = np.zeros((256, 256), dtype=np.uint8)
-_WIDTH = {"intensity": 1, "uv": 2, "env_uv": 2, "normals": 3}
 _NO_TABLE = np.zeros((1, 256), dtype=np.uint8)
 _NO_LIGHT = np.zeros(8)
 _NO_SPEC = np.zeros(SPEC_STEPS)
@@ -98,7 +96,8 @@ class KernelInputs:
 
     colors: np.ndarray
     attr: np.ndarray
-    kernel: Callable[..., int]
+    mode: int
+    textured: bool
     tex: np.ndarray
     env: np.ndarray
     table: np.ndarray
@@ -145,10 +144,10 @@ def _sample(values: np.ndarray) -> str:
 
 
 def _kernel_inputs(
-    shading, n_verts, n_tris, color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong, lead=None
+    shading, n_verts, n_tris, color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong
 ):
     """Check a shading's attributes and pack them into one (V, K) array, the columns of
-    :func:`kernel.attributes` (after ``lead``'s, when given: ``draw_mesh``'s positions)."""
+    :func:`kernel.attributes`."""
     if shading not in SHADINGS:
         raise ValueError(f"unknown shading {shading!r}; expected one of {', '.join(SHADINGS)}")
     mode = SHADINGS.index(shading)
@@ -183,12 +182,9 @@ def _kernel_inputs(
         given["normals"] = _array(normals, "normals", np.float64, (n_verts, 3))
         light, spec = phong.arrays(table.shape[0])
     names = kernel.attributes(mode, textured)
-    cols = ([] if lead is None else [lead]) + [given[name] for name in names]
-    width = sum(_WIDTH[name] for name in names) + (0 if lead is None else lead.shape[1])
-    attr = np.concatenate(cols, axis=1) if cols else np.empty((n_verts, width))
-    return KernelInputs(
-        _face_colors(color, n_tris), attr, kernel.compiled(mode, textured), tex, env, table, light, spec
-    )
+    cols = [given[name] for name in names]
+    attr = np.concatenate(cols, axis=1) if len(cols) > 1 else cols[0] if cols else np.empty((n_verts, 0))
+    return KernelInputs(_face_colors(color, n_tris), attr, mode, textured, tex, env, table, light, spec)
 
 
 def _target(fb) -> tuple[np.ndarray, np.ndarray]:
@@ -254,17 +250,16 @@ def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> 
         b.table,
         b.light,
         b.spec,
-        bool(ztest),
-        bool(zwrite),
         bool(cull),
         int(span),
     )
+    draw = kernel.compiled(b.mode, b.textured, bool(ztest), bool(zwrite))
     height, width = pixels.shape
     n = threads.now()
     lo, hi = _rows_spanned(xy, height) if n > 1 else (0, height)
     if n == 1 or (len(tris) < MIN_TRIANGLES_THREADED and (hi - lo) * width < MIN_AREA_THREADED):
-        return int(b.kernel(*args, (lo, hi)))
-    return bands.run(lambda rows: int(b.kernel(*args, rows)), _bounds(lo, hi, n * bands.BANDS_PER_THREAD), n)
+        return int(draw(*args, (lo, hi)))
+    return bands.run(lambda rows: int(draw(*args, rows)), _bounds(lo, hi, n * bands.BANDS_PER_THREAD), n)
 
 
 @lru_cache(maxsize=32)
@@ -356,7 +351,6 @@ def draw_mesh(
         env_map,
         normals,
         phong,
-        lead=xyz,
     )
     if len(tris) == 0:
         return 0
@@ -365,7 +359,9 @@ def draw_mesh(
     reject, band = _planes(
         float(p.fx), float(p.fy), float(p.cx), float(p.cy), float(p.near), float(p.far), width, height
     )
-    xy, inv_z, b.attr, tris, b.colors = clip.clip_project(b.attr, tris, b.colors, reject, band, p.fx, p.fy, p.cx, p.cy)
+    xy, inv_z, b.attr, tris, b.colors = clip.clip_project(
+        xyz, b.attr, tris, b.colors, reject, band, p.fx, p.fy, p.cx, p.cy
+    )
     if len(tris) == 0:
         return 0
     return _raster(fb, xy, inv_z, tris, b, ztest, zwrite, cull, span)

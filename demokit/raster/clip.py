@@ -1,6 +1,8 @@
 """Stage 0 for ``draw_mesh``: frustum rejection and clipping in 3D, then projection.
 
-Triangles wholly outside one frustum plane (near, far, or a screen edge) are dropped
+When every vertex is inside every clip plane (the common case), the mesh is only
+projected: triangles off the screen draw nothing in the rasterizer anyway. Otherwise
+triangles wholly outside one frustum plane (near, far, or a screen edge) are dropped
 before anything else. Triangles crossing the near or far plane, or reaching beyond the
 2D guard band (±``BAND`` pixels, well inside the rasterizer's ``GUARD``), are clipped
 in camera space (Sutherland–Hodgman, every attribute interpolated linearly in 3D, which is
@@ -78,30 +80,46 @@ def _clip_polygon(poly, count, plane, out):
 
 
 @kernel
-def _project(src, k, fx, fy, cx, cy, xy, inv_z, attr, j) -> None:
-    """Project row ``k`` of ``src`` (x, y, z, attributes) into output vertex ``j``."""
+def _project(src, k, fx, fy, cx, cy, xy, inv_z, j) -> None:
+    """Project point ``k`` of ``src`` (x, y, z first) into output vertex ``j``."""
     iz = 1.0 / src[k, 2]
     xy[j, 0] = cx + fx * src[k, 0] * iz
     xy[j, 1] = cy - fy * src[k, 1] * iz
     inv_z[j] = iz
-    for c in range(attr.shape[1]):
-        attr[j, c] = src[k, 3 + c]
 
 
 @kernel
-def clip_project(vert, tris, colors, reject, clip, fx, fy, cx, cy):
+def _project_inside(xyz, clip, fx, fy, cx, cy, xy, inv_z) -> bool:
+    """Project every vertex; True when all of them are inside every clip plane (the common
+    case: nothing to clip, and triangles outside the screen draw nothing in the rasterizer)."""
+    inside = True
+    for i in range(xyz.shape[0]):
+        x, y, z = xyz[i, 0], xyz[i, 1], xyz[i, 2]
+        for p in range(clip.shape[0]):
+            inside &= clip[p, 0] * x + clip[p, 1] * y + clip[p, 2] * z + clip[p, 3] >= 0.0
+        _project(xyz, i, fx, fy, cx, cy, xy, inv_z, i)
+    return inside
+
+
+@kernel
+def clip_project(xyz, attr, tris, colors, reject, clip, fx, fy, cx, cy):
     """Reject, clip and project a mesh.
 
-    ``vert`` (V, 3 + K): camera-space x, y, z then K attributes. Returns screen ``xy``,
-    ``inv_z``, attributes, triangles and their face colours, ready for the raster kernel.
+    ``xyz`` (V, 3): camera-space positions; ``attr`` (V, K): their attributes. Returns
+    screen ``xy``, ``inv_z``, attributes, triangles and their face colours, ready for the
+    raster kernel: the inputs themselves when no vertex needs clipping.
     """
-    nv = vert.shape[0]
+    nv = xyz.shape[0]
     nt = tris.shape[0]
-    k = vert.shape[1] - 3
+    k = attr.shape[1]
+    xy = np.empty((nv, 2))
+    inv_z = np.empty(nv)
+    if _project_inside(xyz, clip, fx, fy, cx, cy, xy, inv_z):
+        return xy, inv_z, attr, tris, colors
     # Per vertex: bit p set when outside reject plane p, bit 8 + p when outside clip plane p.
     outside = np.zeros(nv, dtype=np.int32)
-    _outside(vert, reject, outside, 1)
-    _outside(vert, clip, outside, 256)
+    _outside(xyz, reject, outside, 1)
+    _outside(xyz, clip, outside, 256)
     status = np.zeros(nt, dtype=np.int8)  # 0 drop, 1 keep, 2 clip
     n_clip = 0
     n_keep = 0
@@ -119,15 +137,17 @@ def clip_project(vert, tris, colors, reject, clip, fx, fy, cx, cy):
             status[t] = 1
             n_keep += 1
     total_v = nv + n_clip * MAX_POLY
-    xy = np.zeros((total_v, 2))
-    inv_z = np.zeros(total_v)
-    attr = np.zeros((total_v, k))
+    out_xy = np.zeros((total_v, 2))
+    out_iz = np.zeros(total_v)
+    out_attr = np.zeros((total_v, k))
     out_tris = np.empty((n_keep + n_clip * (MAX_POLY - 2), 3), dtype=np.int64)
     out_col = np.empty(out_tris.shape[0], dtype=np.uint8)
     for i in range(nv):
         if not outside[i] & 256:  # in front of the near plane
-            _project(vert, i, fx, fy, cx, cy, xy, inv_z, attr, i)
-    poly = np.empty((MAX_POLY + 1, vert.shape[1]))
+            out_xy[i] = xy[i]
+            out_iz[i] = inv_z[i]
+            out_attr[i] = attr[i]
+    poly = np.empty((MAX_POLY + 1, 3 + k))
     tmp = np.empty_like(poly)
     nvo = nv
     nto = 0
@@ -140,7 +160,8 @@ def clip_project(vert, tris, colors, reject, clip, fx, fy, cx, cy):
             nto += 1
         elif status[t] == 2:
             for c in range(3):
-                poly[c, :] = vert[tris[t, c]]
+                poly[c, :3] = xyz[tris[t, c]]
+                poly[c, 3:] = attr[tris[t, c]]
             count = 3
             for p in range(clip.shape[0]):
                 count = _clip_polygon(poly, count, clip[p], tmp)
@@ -150,7 +171,8 @@ def clip_project(vert, tris, colors, reject, clip, fx, fy, cx, cy):
             if count < 3:
                 continue
             for c in range(count):
-                _project(poly, c, fx, fy, cx, cy, xy, inv_z, attr, nvo + c)
+                _project(poly, c, fx, fy, cx, cy, out_xy, out_iz, nvo + c)
+                out_attr[nvo + c] = poly[c, 3:]
             for c in range(1, count - 1):
                 out_tris[nto, 0] = nvo
                 out_tris[nto, 1] = nvo + c
@@ -158,4 +180,4 @@ def clip_project(vert, tris, colors, reject, clip, fx, fy, cx, cy):
                 out_col[nto] = colors[t]
                 nto += 1
             nvo += count
-    return xy[:nvo], inv_z[:nvo], attr[:nvo], out_tris[:nto], out_col[:nto]
+    return out_xy[:nvo], out_iz[:nvo], out_attr[:nvo], out_tris[:nto], out_col[:nto]

@@ -105,8 +105,9 @@ def attributes(mode: int, textured: bool) -> tuple[str, ...]:
 
 
 @cache
-def compiled(mode: int, textured: bool):
-    """The kernel for one shading ``mode`` (texel as the colour when ``textured``)."""
+def compiled(mode: int, textured: bool, ztest: bool = True, zwrite: bool = True):
+    """The kernel for one shading ``mode`` (texel as the colour when ``textured``), with
+    or without the depth test and depth writes (compiled in: they are tested per pixel)."""
     texel = mode == TEX_GOURAUD or (textured and mode in (PHONG_ENV, PHONG))  # colour = texel
     shaded = mode in (GOURAUD, TEX_GOURAUD)  # linear shade level
     fetch = mode in (TEX_AFFINE, TEX_PERSP, ENVMAP) or texel  # reads tex[v, u]
@@ -131,16 +132,16 @@ def compiled(mode: int, textured: bool):
         cu,
         col.get("env_uv", 0),
         col.get("normals", 0),
+        ztest,
+        zwrite,
     )
 
 
-def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn):
+def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn, ztest, zwrite):
     """One kernel; the arguments are compile-time constants (see :func:`compiled`)."""
 
     @kernel
-    def raster_batch(
-        pixels, zbuf, xy, inv_z, tris, colors, attr, tex, env, table, light, spec, ztest, zwrite, cull, span, rows
-    ):
+    def raster_batch(pixels, zbuf, xy, inv_z, tris, colors, attr, tex, env, table, light, spec, cull, span, rows):
         """Draw every triangle of ``tris`` into rows ``rows[0]..rows[1]`` of ``pixels``/``zbuf``;
         returns pixels written.
 
@@ -349,7 +350,7 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn):
                             if end == lo:
                                 qr, rr, qsr, rsr, dr = edge_init(x0, y0, x1, y1, r0 * SUB + HALF)
                     for py in range(r0, r1):
-                        s = py + nr - lo
+                        s = np.uint64(py + nr - lo)  # unsigned: no negative-index wraparound per access
                         xl = max(-ql, 0)
                         n = min(qr + 1, width) - xl
                         rx[s] = py * width + xl
@@ -427,13 +428,14 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn):
             for j in range(nt):
                 s0, s1, color, ub, vb, deu, dev = ti[j, 0], ti[j, 1], ti[j, 2], ti[j, 3], ti[j, 4], ti[j, 5], ti[j, 6]
                 wgx, ugx, vgx, nxgx, nygx, nzgx = tf[j, 0], tf[j, 1], tf[j, 2], tf[j, 3], tf[j, 4], tf[j, 5]
-                for s in range(s0, s1):
+                for q in range(s0, s1):
+                    s = np.uint64(q)
                     n = rn[s]
                     if n <= 0:
                         continue
                     xa = rx[s]
-                    if s + AHEAD < nr:
-                        ahead = min(rx[s + AHEAD], len(zb) - 17)
+                    if q + AHEAD < nr:
+                        ahead = min(rx[np.uint64(q + AHEAD)], len(zb) - 17)
                         prefetch(zb, ahead)
                         prefetch(zb, ahead + 16)
                         prefetch(pix, ahead)
