@@ -267,3 +267,45 @@ def test_automatic_mode_draws_on_one_thread_while_every_core_is_busy(monkeypatch
     monkeypatch.setenv("DEMOKIT_THREADS", "2")
     threads.configure(None)
     assert threads.now() == 2
+
+
+def test_pool_works_after_its_helpers_went_to_sleep():
+    """Past the busy wait, helpers sleep; the next batches still wake them and sum right."""
+    import time
+
+    pool = bands.BandPool()
+    helpers = set()
+
+    def draw(rows):
+        helpers.add(threading.current_thread().name)
+        time.sleep(0.001)  # long enough that a helper takes a band
+        return rows[1] - rows[0]
+
+    for _ in range(3):
+        assert pool.run(draw, list(range(0, 41, 5)), 3) == 40
+        time.sleep(3 * bands.SPIN_SECONDS)  # every helper past its busy wait, asleep
+    assert len(helpers) > 1, "the helpers drew bands"
+
+
+def test_pool_without_busy_waits(monkeypatch):
+    """Where the time-stamp counter does not run, nothing spins and batches still finish."""
+    from demokit.raster import spin
+
+    monkeypatch.setattr(spin, "ticks_for", lambda seconds: 0)
+    pool = bands.BandPool()
+    for _ in range(5):
+        assert pool.run(lambda rows: rows[1] - rows[0], [0, 3, 9, 10, 30], 2) == 30
+
+
+def test_wait_change_sees_another_threads_store_and_times_out_otherwise():
+    import time
+
+    from demokit.raster import spin
+
+    flags = spin.new_flags(2)
+    assert spin.wait_change(flags, 0, 0, spin.ticks_for(0.002)) == 0  # nobody stores: gives up
+    threading.Timer(0.01, lambda: flags.__setitem__(1, 7)).start()
+    t0 = time.perf_counter()
+    assert spin.wait_change(flags, 1, 0, spin.ticks_for(5.0)) == 7
+    assert time.perf_counter() - t0 < 4.0
+    assert spin.park(flags, 0, 3, flags, 1, 7, 0) == 7 and flags[0] == 3  # marks, then waits

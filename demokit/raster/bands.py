@@ -9,35 +9,55 @@ Python threads draw bands at the same time.
 The calling thread draws bands too, and helpers only take bands nobody has started: on a
 machine busy with other work, a helper that is not scheduled in time costs nothing (the
 caller draws its bands), where a fixed split would wait for it. Bands are claimed from a
-counter under a lock; the caller returns when every claimed band is finished. Helper
-threads are daemons started on first use; after a fork the child starts its own.
+counter under a lock; the caller returns when every claimed band is finished.
+
+Handing a batch over and waiting for the last band are busy waits of at most
+``SPIN_SECONDS`` outside the GIL (:mod:`.spin`): waking a sleeping thread costs tens of
+microseconds per batch, several percent of a frame. After that a helper sleeps until the
+next batch. Helper threads are daemons started on first use; after a fork the child
+starts its own.
 """
 
 from __future__ import annotations
 
 import os
-import queue
 import threading
 from collections.abc import Callable, Sequence
+
+from demokit.raster import spin
+from demokit.raster.threads import LIMIT
 
 #: Bands per thread: more than one, so a late thread leaves work for the others; few, since
 #: a triangle crossing a band boundary is set up once per band (8 bands: 4 % more CPU time
 #: than 4 bands at 640x480; both within 7 % of one thread's).
 BANDS_PER_THREAD = 2
+#: Longest busy wait for the next batch (helpers) or the last band (the caller): frames
+#: hand out batches this close together, and a helper that spins longer only burns a core.
+SPIN_SECONDS = 0.002
 
 
 class _Job:
-    """One batch's bands and who has claimed and finished which."""
+    """One batch's bands, who has claimed and finished which, and the helpers seated in it."""
 
-    def __init__(self, draw: Callable[[tuple[int, int]], int], bounds: Sequence[int]) -> None:
+    def __init__(self, draw: Callable[[tuple[int, int]], int], bounds: Sequence[int], seats: int) -> None:
         self.draw = draw
         self.bounds = bounds
+        self.seats = seats
+        self.seated: list[int] = []
         self.next = 0
         self.running = 0
         self.total = 0
         self.error: BaseException | None = None
         self.lock = threading.Lock()
         self.idle = threading.Condition(self.lock)
+
+    def seat(self, helper: int) -> bool:
+        """Seat ``helper`` (False when the batch has its threads already)."""
+        with self.lock:
+            if len(self.seated) >= self.seats:
+                return False
+            self.seated.append(helper)
+            return True
 
     def work(self) -> None:
         """Draw unclaimed bands until there are none left."""
@@ -61,8 +81,8 @@ class _Job:
                 if self.running == 0:
                     self.idle.notify_all()
 
-    def wait(self) -> int:
-        """Block until every claimed band is drawn; the pixels written by all of them."""
+    def result(self) -> int:
+        """The pixels written by every band, once all are drawn (re-raises a band's error)."""
         with self.lock:
             while self.running:
                 self.idle.wait()
@@ -72,26 +92,64 @@ class _Job:
 
 
 class BandPool:
-    """Helper threads waiting for bands (the caller is the first worker)."""
+    """Helper threads waiting for bands (the caller is the first worker).
+
+    ``posted`` counts the batches handed out; helper h writes the last batch it is done
+    with into ``parked[h]`` once it has released the GIL, and spins on ``posted``.
+    """
 
     def __init__(self) -> None:
-        self._jobs: queue.SimpleQueue[_Job] = queue.SimpleQueue()
+        self._lock = threading.Lock()
+        self._wake = threading.Condition(self._lock)
+        self._posted = spin.new_flags(1)
+        self._parked = spin.new_flags(LIMIT)
+        self._job: _Job | None = None
+        self._sleepers = 0
         self._helpers = 0
+        self._spin = -1
 
-    def _helper(self) -> None:
+    def _helper(self, h: int) -> None:
+        seen = 0
         while True:
-            self._jobs.get().work()
+            posted = spin.park(self._parked, h, seen, self._posted, 0, seen, self._spin)
+            if posted == seen:
+                with self._lock:
+                    while self._posted[0] == seen:
+                        self._sleepers += 1
+                        self._wake.wait()
+                        self._sleepers -= 1
+                    posted = int(self._posted[0])
+            seen = posted
+            job = self._job
+            if job is not None and job.seat(h):
+                job.work()
+
+    def _start_helpers(self, count: int) -> None:
+        if self._spin < 0:
+            self._spin = spin.ticks_for(SPIN_SECONDS)
+        while self._helpers < count:
+            h = self._helpers
+            threading.Thread(target=self._helper, args=(h,), name=f"demokit-raster-{h + 1}", daemon=True).start()
+            self._helpers += 1
 
     def run(self, draw: Callable[[tuple[int, int]], int], bounds: Sequence[int], threads: int) -> int:
         """``draw`` each band ``bounds[k]..bounds[k + 1]`` on up to ``threads`` threads; total drawn."""
-        while self._helpers < threads - 1:
-            threading.Thread(target=self._helper, name=f"demokit-raster-{self._helpers + 1}", daemon=True).start()
-            self._helpers += 1
-        job = _Job(draw, bounds)
-        for _ in range(threads - 1):
-            self._jobs.put(job)
+        self._start_helpers(threads - 1)
+        job = _Job(draw, bounds, threads - 1)
+        with self._lock:
+            self._job = job
+            self._posted[0] += 1
+            batch = int(self._posted[0])
+            if self._sleepers:
+                self._wake.notify_all()
         job.work()
-        return job.wait()
+        with job.lock:
+            seated = list(job.seated) if job.running else []
+        for h in seated:  # still drawing: wait, without sleeping, until each is done and parked
+            while (mark := int(self._parked[h])) < batch:
+                if spin.wait_change(self._parked, h, mark, self._spin) == mark:
+                    break  # a long band: sleep until it ends instead
+        return job.result()
 
 
 _pool = BandPool()

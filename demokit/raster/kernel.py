@@ -457,10 +457,15 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn, ztest
                             )
                         x = xa + o
                         xe = xa + o2
+                        # Counted per run, less the pixels the z-test rejects: a counter
+                        # stepped per pixel is spilled to memory, a chain of stores.
+                        drawn += xe - x
                         while x < xe:
                             i = np.uint64(x)
                             zf = np.float32(z)
-                            if not ztest or zf >= zb[i]:
+                            if ztest and not zf >= zb[i]:
+                                drawn -= 1
+                            else:
                                 if zwrite:
                                     zb[i] = zf
                                 c = color
@@ -484,7 +489,6 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn, ztest
                                     lev = lev if lev > 0.0 else 0.0
                                     lev = lev if lev < top else top
                                     pix[i] = tabf[np.uint64((np.int64(lev) << 8) | c)]
-                                drawn += 1
                             z += wgx
                             g += dg
                             u += du
