@@ -105,3 +105,45 @@ def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
     return mask
+
+
+@pytest.mark.parametrize("n_threads", (1, 2))
+def test_a_deferred_clear_reaches_every_row_a_draw_does_not_cover(n_threads, monkeypatch):
+    """Clears are applied by the next batch, band by band: the rows the triangle misses are
+    cleared too, and the frame equals clearing first."""
+    from demokit.raster import api, draw_triangles, threads
+
+    monkeypatch.setattr(api, "MIN_TRIANGLES_THREADED", 0)
+    monkeypatch.setattr(api, "MIN_AREA_THREADED", 0)
+    monkeypatch.setattr(threads, "_count", None)
+    threads.configure(n_threads)
+    frames = []
+    for deferred in (True, False):
+        fb = Framebuffer(64, 40)
+        fb.pixels[:] = 200
+        fb.zbuf[:] = 5.0  # nearer than the triangle: only a cleared depth lets it through
+        fb.clear(7)
+        fb.clear_z()
+        if not deferred:
+            fb.apply_clears()
+        drawn = draw_triangles(fb, [[2, 2], [20, 2], [2, 12]], [1.0, 1.0, 1.0], [[0, 1, 2]], "flat", color=99)
+        frames.append((drawn, fb.pixels.copy(), fb.zbuf.copy()))
+    (drawn, pixels, zbuf), eager = frames
+    assert drawn > 50
+    assert drawn == eager[0] and np.array_equal(pixels, eager[1]) and np.array_equal(zbuf, eager[2])
+    assert set(np.unique(pixels)) == {7, 99} and (pixels[20:] == 7).all() and (zbuf[20:] == 0).all()
+
+
+def test_a_pending_clear_is_applied_when_read_or_when_nothing_is_drawn():
+    from demokit.raster import draw_triangles
+
+    fb = Framebuffer(8, 4)
+    fb.pixels[:] = 1
+    fb.clear(3)
+    assert draw_triangles(fb, np.zeros((0, 2)), np.zeros(0), np.zeros((0, 3), int), "flat") == 0
+    assert (fb.pixels == 3).all()
+    fb.zbuf[:] = 2.0
+    fb.clear_z()
+    assert (fb.zbuf == 0).all()
+    with pytest.raises(ValueError, match="palette index 0..255, got 300"):
+        fb.clear(300)

@@ -115,6 +115,7 @@ def measure(sc: Scene, shading: str, runs: int) -> dict:
     def frame() -> tuple[float, int]:
         fb.clear()
         fb.clear_z()
+        fb.apply_clears()
         t0 = time.perf_counter()
         n = draw_mesh(fb, sc.xyz, sc.tris, shading, sc.proj, **kw)
         return time.perf_counter() - t0, n

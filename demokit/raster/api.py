@@ -187,13 +187,15 @@ def _kernel_inputs(
     return KernelInputs(_face_colors(color, n_tris), attr, mode, textured, tex, env, table, light, spec)
 
 
-def _target(fb) -> tuple[np.ndarray, np.ndarray]:
-    pixels, zbuf = fb.pixels, fb.zbuf
+def _target(fb) -> tuple[np.ndarray, np.ndarray, tuple[int, bool]]:
+    """The framebuffer's arrays and the clears still pending on them (see :class:`Framebuffer`)."""
+    target = getattr(fb, "target", None)
+    pixels, zbuf, *pending = target() if target is not None else (fb.pixels, fb.zbuf, -1, False)
     if pixels.dtype != np.uint8 or pixels.ndim != 2 or zbuf.dtype != np.float32 or zbuf.shape != pixels.shape:
         raise ValueError("framebuffer needs (H, W) uint8 pixels and a float32 zbuf of the same shape")
     if not (pixels.flags.c_contiguous and zbuf.flags.c_contiguous and pixels.flags.writeable and zbuf.flags.writeable):
         raise ValueError("framebuffer arrays must be C-contiguous and writeable")
-    return pixels, zbuf
+    return pixels, zbuf, (int(pending[0]), bool(pending[1]))
 
 
 def _triangles(tris, n_verts: int) -> np.ndarray:
@@ -236,7 +238,7 @@ def _bounds(lo: int, hi: int, n: int) -> list[int]:
 def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> int:
     if not (isinstance(span, (int, np.integer)) and 1 <= span <= MAX_SPAN):
         raise ValueError(f"span must be a whole number of pixels from 1 to {MAX_SPAN}, got {span!r}")
-    pixels, zbuf = _target(fb)
+    pixels, zbuf, clear = _target(fb)
     args = (
         pixels,
         zbuf,
@@ -256,10 +258,14 @@ def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> 
     draw = kernel.compiled(b.mode, b.textured, bool(ztest), bool(zwrite))
     height, width = pixels.shape
     n = threads.now()
-    lo, hi = _rows_spanned(xy, height) if n > 1 else (0, height)
+    # Bands split the rows the geometry spans, or every row while a clear is pending.
+    pending = clear[0] >= 0 or clear[1]
+    if pending:
+        fb.cleared()  # every row below is cleared by the band drawing it
+    lo, hi = _rows_spanned(xy, height) if n > 1 and not pending else (0, height)
     if n == 1 or (len(tris) < MIN_TRIANGLES_THREADED and (hi - lo) * width < MIN_AREA_THREADED):
-        return int(draw(*args, (lo, hi)))
-    return bands.run(lambda rows: int(draw(*args, rows)), _bounds(lo, hi, n * bands.BANDS_PER_THREAD), n)
+        return int(draw(*args, (lo, hi), clear))
+    return bands.run(lambda rows: int(draw(*args, rows, clear)), _bounds(lo, hi, n * bands.BANDS_PER_THREAD), n)
 
 
 @lru_cache(maxsize=32)
@@ -354,7 +360,7 @@ def draw_mesh(
     )
     if len(tris) == 0:
         return 0
-    height, width = fb.pixels.shape
+    height, width = fb.height, fb.width
     p = proj
     reject, band = _planes(
         float(p.fx), float(p.fy), float(p.cx), float(p.cy), float(p.near), float(p.far), width, height

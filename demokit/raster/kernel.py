@@ -141,9 +141,12 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn, ztest
     """One kernel; the arguments are compile-time constants (see :func:`compiled`)."""
 
     @kernel
-    def raster_batch(pixels, zbuf, xy, inv_z, tris, colors, attr, tex, env, table, light, spec, cull, span, rows):
+    def raster_batch(
+        pixels, zbuf, xy, inv_z, tris, colors, attr, tex, env, table, light, spec, cull, span, rows, clear
+    ):
         """Draw every triangle of ``tris`` into rows ``rows[0]..rows[1]`` of ``pixels``/``zbuf``;
-        returns pixels written.
+        returns pixels written. ``clear`` (palette index or -1, depth): the framebuffer's
+        pending clears, applied to these rows first.
 
         ``attr`` (V, K): the columns of :func:`attributes`; ``tex``, ``env``: (256, 256)
         uint8; ``table``: (L, 256) shade table; ``light`` (8,) and ``spec`` (SPEC_STEPS,)
@@ -152,6 +155,10 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn, ztest
         height, width = pixels.shape
         row_lo = max(rows[0], 0)
         row_hi = min(rows[1], height)
+        if clear[0] >= 0:
+            pixels[row_lo:row_hi] = clear[0]
+        if clear[1]:
+            zbuf[row_lo:row_hi] = 0.0
         pix = pixels.reshape(-1)
         zb = zbuf.reshape(-1)
         texf = tex.reshape(-1)
