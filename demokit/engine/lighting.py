@@ -39,7 +39,7 @@ class LightSet:
         strength, cos_hot, cos_fall = np.zeros(k), np.full(k, -2.0), np.full(k, -2.0)
         for i, light in enumerate(lights):
             pos[i] = light.position
-            strength[i] = float(np.mean(light.colour))
+            strength[i] = sum(map(float, light.colour)) / len(light.colour)  # np.mean's sum, without its overhead
             if light.is_spot:
                 d = np.asarray(light.target, dtype=np.float64) - pos[i]
                 n = np.linalg.norm(d)
@@ -112,7 +112,8 @@ def intensities(surface: Surface, lights: LightSet) -> np.ndarray:
             lambert *= cone_factor(cos_a, lights.cos_hot[k], lights.cos_fall[k])
         lambert *= lights.strength[k]
         total += lambert
-    return np.clip(total, 0.0, 1.0, out=total)
+    np.maximum(total, 0.0, out=total)  # np.clip's result, without its overhead
+    return np.minimum(total, 1.0, out=total)
 
 
 def unit_rows(v: np.ndarray) -> np.ndarray:

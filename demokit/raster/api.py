@@ -115,6 +115,9 @@ def _array(value, name: str, dtype, shape: tuple) -> np.ndarray:
         raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
     if dtype == np.uint8 and arr.dtype != np.uint8:
         raise ValueError(f"{name} must be uint8 palette indices, got {arr.dtype}")
+    flags = arr.flags
+    if arr.dtype == dtype and flags.c_contiguous and flags.writeable and flags.aligned:
+        return arr  # the usual case, without np.require's few microseconds per array
     return np.require(arr, dtype=dtype, requirements=("C", "W", "A"))
 
 
@@ -125,6 +128,8 @@ def _need(shading: str, **given) -> None:
 
 
 def _face_colors(color, n_tris: int) -> np.ndarray:
+    if isinstance(color, (int, np.integer)) and 0 <= color <= 255:  # one index: the usual case
+        return np.full(n_tris, color, dtype=np.uint8)
     col = np.asarray(color)
     if col.ndim != 0 and col.shape != (n_tris,):
         raise ValueError(f"color must be an index or one per triangle ({n_tris},), got shape {col.shape}")
@@ -231,8 +236,8 @@ def _rows_spanned(xy: np.ndarray, height: int) -> tuple[int, int]:
 
 
 def _bounds(lo: int, hi: int, n: int) -> list[int]:
-    """Bounds of ``n`` bands of equal height over rows ``lo..hi``."""
-    return [int(b) for b in np.linspace(lo, hi, n + 1).round()]
+    """Bounds of ``n`` bands of equal height (to the nearest row) over rows ``lo..hi``."""
+    return [lo + ((hi - lo) * k * 2 + n) // (2 * n) for k in range(n + 1)]
 
 
 def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> int:
