@@ -71,11 +71,6 @@ class Framebuffer:
         """Forget all depth: the next draw is in front of everything."""
         self._clear_depth = True
 
-    def apply_clears(self) -> None:
-        """Apply pending clears now, as reading the buffers does (benchmarks time drawing alone)."""
-        self._apply_clear()
-        self._apply_clear_z()
-
     def _apply_clear(self) -> None:
         if self._clear_index >= 0:
             self._pixels.fill(self._clear_index)

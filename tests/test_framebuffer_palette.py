@@ -125,7 +125,7 @@ def test_a_deferred_clear_reaches_every_row_a_draw_does_not_cover(n_threads, mon
         fb.clear(7)
         fb.clear_z()
         if not deferred:
-            fb.apply_clears()
+            assert (fb.pixels == 7).all() and (fb.zbuf == 0).all()  # reading applies the clears
         drawn = draw_triangles(fb, [[2, 2], [20, 2], [2, 12]], [1.0, 1.0, 1.0], [[0, 1, 2]], "flat", color=99)
         frames.append((drawn, fb.pixels.copy(), fb.zbuf.copy()))
     (drawn, pixels, zbuf), eager = frames

@@ -2,8 +2,10 @@
 
 The scene ("sheets") is two wavy, textured height-field sheets of 2500 triangles each,
 filling the view at two depths, the far one drawn first: about 5000 triangles and every
-pixel shaded about twice (overdraw ~2) at any screen size. Timing covers one
-``draw_mesh`` call per frame (3D reject/clip, projection, rasterization), not clearing.
+pixel shaded about twice (overdraw ~2) at any screen size. Timing covers a frame as an
+effect draws it: clearing both buffers (deferred into the raster bands, see
+:class:`~demokit.framebuffer.Framebuffer`) and one ``draw_mesh`` call (3D reject/clip,
+projection, rasterization).
 """
 
 from __future__ import annotations
@@ -113,10 +115,9 @@ def measure(sc: Scene, shading: str, runs: int) -> dict:
     kw = sc.kwargs(shading)
 
     def frame() -> tuple[float, int]:
+        t0 = time.perf_counter()
         fb.clear()
         fb.clear_z()
-        fb.apply_clears()
-        t0 = time.perf_counter()
         n = draw_mesh(fb, sc.xyz, sc.tris, shading, sc.proj, **kw)
         return time.perf_counter() - t0, n
 

@@ -26,6 +26,8 @@ FIX_LIMIT = float(1 << 20)
 ONE = 65536.0
 #: Rows ahead whose first cache lines are prefetched.
 AHEAD = 3
+#: 1/z buffers of more pixels than this (2 MB) are prefetched.
+PREFETCH_ABOVE = 1 << 19
 #: Rows of triangles set up before their pixels are drawn (~40 kB of row state, in L1/L2).
 CHUNK = 256
 
@@ -179,6 +181,9 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn, ztest
             light[7],
         )
         spec_last = SPEC_STEPS - 1
+        # Prefetch only when the 1/z buffer is larger than a core's L2 cache would hold
+        # beside the rest: a smaller one stays cached, and the hints cost a few instructions a row.
+        far = len(zb) > PREFETCH_ABOVE
         span = max(span, 1)
         # 1/k for run lengths k: a multiply instead of a 64-bit divide per run.
         recip = np.zeros(max(span, width) + 1)
@@ -441,7 +446,7 @@ def _factory(shaded, fetch, persp, env_level, phong, kind, ci, cu, ce, cn, ztest
                     if n <= 0:
                         continue
                     xa = rx[s]
-                    if q + AHEAD < nr:
+                    if far and q + AHEAD < nr:
                         ahead = min(rx[np.uint64(q + AHEAD)], len(zb) - 17)
                         prefetch(zb, ahead)
                         prefetch(zb, ahead + 16)
