@@ -39,7 +39,7 @@ class LightSet:
         strength, cos_hot, cos_fall = np.zeros(k), np.full(k, -2.0), np.full(k, -2.0)
         for i, light in enumerate(lights):
             pos[i] = light.position
-            strength[i] = sum(map(float, light.colour)) / len(light.colour)  # np.mean's sum, without its overhead
+            strength[i] = _mean(light.colour)
             if light.is_spot:
                 d = np.asarray(light.target, dtype=np.float64) - pos[i]
                 n = np.linalg.norm(d)
@@ -47,7 +47,7 @@ class LightSet:
                     axis[i] = d / n
                     hot, fall = spot_cones(light)
                     cos_hot[i], cos_fall[i] = math.cos(math.radians(hot / 2)), math.cos(math.radians(fall / 2))
-        return cls(float(np.mean(ambient)), pos, strength, axis, cos_hot, cos_fall)
+        return cls(_mean(ambient), pos, strength, axis, cos_hot, cos_fall)
 
     def moved(self, pose: Pose) -> LightSet:
         """The same lights seen through ``pose`` (e.g. world → object space).
@@ -56,6 +56,14 @@ class LightSet:
         n = np.linalg.norm(axis, axis=1)
         axis = np.divide(axis, n[:, None], out=np.zeros_like(axis), where=n[:, None] > 0)
         return LightSet(self.ambient, pose.apply(self.positions), self.strength, axis, self.cos_hot, self.cos_fall)
+
+
+def _mean(values) -> float:
+    """np.mean of a colour (or one number): the same sum in the same order, without numpy's
+    overhead on three values, paid per light and frame."""
+    if np.ndim(values) == 0:
+        return float(values)
+    return sum(map(float, values)) / len(values)
 
 
 def spot_cones(light: model.Light) -> tuple[float, float]:

@@ -91,6 +91,7 @@ def perspective_rows(nr, span, rn, rw, rpu, rpv, rwg, rug, rvg, rub, rvb, ru, rv
         rvs[s] = vs
 
 
+@cache
 def attributes(mode: int, textured: bool) -> tuple[str, ...]:
     """The per-vertex inputs (``draw_*`` keyword names) a kernel reads, in column order of
     its ``attr`` array; envmap reads its ``env_uv`` where the others read ``uv``."""
