@@ -309,3 +309,16 @@ def test_wait_change_sees_another_threads_store_and_times_out_otherwise():
     assert spin.wait_change(flags, 1, 0, spin.ticks_for(5.0)) == 7
     assert time.perf_counter() - t0 < 4.0
     assert spin.park(flags, 0, 3, flags, 1, 7, 0) == 7 and flags[0] == 3  # marks, then waits
+
+
+def test_rest_sends_the_helpers_to_sleep_and_the_next_batch_wakes_them():
+    pool = bands.BandPool()
+    assert pool.run(lambda rows: rows[1] - rows[0], [0, 5, 10, 15, 20], 2) == 20
+    pool.rest()
+    for _ in range(200):  # the helper leaves its busy wait and sleeps
+        with pool._lock:
+            if pool._sleepers == 1:
+                break
+        threading.Event().wait(0.005)
+    assert pool._sleepers == 1
+    assert pool.run(lambda rows: rows[1] - rows[0], [0, 5, 10, 15, 20], 2) == 20

@@ -163,6 +163,7 @@ def _demokit_threads() -> int:
 def run(folder: Path, sizes=SIZES, runs: int = 15, frame: float = FRAME) -> list[dict]:
     """Per size: median ms per frame of demokit and of llvmpipe, timed alternately, and the ratio."""
     from demokit.framebuffer import Framebuffer
+    from demokit.raster import bands
 
     renderer = ludwig_drawer(folder)
     out = []
@@ -177,11 +178,11 @@ def run(folder: Path, sizes=SIZES, runs: int = 15, frame: float = FRAME) -> list
             for _ in range(runs):
                 t0 = time.perf_counter()
                 renderer.draw(fb, frame)
+                ours.append((time.perf_counter() - t0) * 1e3)
+                bands.rest()  # demokit's helpers stop busy-waiting: llvmpipe gets both cores
                 t1 = time.perf_counter()
                 gl.draw(frame)
-                t2 = time.perf_counter()
-                ours.append((t1 - t0) * 1e3)
-                theirs.append((t2 - t1) * 1e3)
+                theirs.append((time.perf_counter() - t1) * 1e3)
         finally:
             gl.release()
         d, g = statistics.median(ours), statistics.median(theirs)

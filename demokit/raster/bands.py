@@ -110,8 +110,9 @@ class BandPool:
 
     def _helper(self, h: int) -> None:
         seen = 0
+        busy_wait = True
         while True:
-            posted = spin.park(self._parked, h, seen, self._posted, 0, seen, self._spin)
+            posted = spin.park(self._parked, h, seen, self._posted, 0, seen, self._spin if busy_wait else 0)
             if posted == seen:
                 with self._lock:
                     while self._posted[0] == seen:
@@ -121,8 +122,15 @@ class BandPool:
                     posted = int(self._posted[0])
             seen = posted
             job = self._job
+            busy_wait = job is not None  # after rest(): straight to sleep
             if job is not None and job.seat(h):
                 job.work()
+
+    def rest(self) -> None:
+        """End the helpers' busy wait now: they sleep until the next batch."""
+        with self._lock:
+            self._job = None
+            self._posted[0] += 1
 
     def _start_helpers(self, count: int) -> None:
         if self._spin < 0:
@@ -166,3 +174,9 @@ os.register_at_fork(after_in_child=_after_fork)
 def run(draw: Callable[[tuple[int, int]], int], bounds: Sequence[int], threads: int) -> int:
     """:meth:`BandPool.run` on the process's pool."""
     return _pool.run(draw, bounds, threads)
+
+
+def rest() -> None:
+    """:meth:`BandPool.rest` on the process's pool (a benchmark handing the cores to another
+    renderer calls it, so that no helper busy-waits on a core that renderer needs)."""
+    _pool.rest()
