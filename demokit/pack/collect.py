@@ -156,7 +156,10 @@ class _Collector:
 
 def collect(script: Path, assets_folders: Sequence[Path] = ()) -> Collection:
     """Load ``script`` as play and render do and list every file it uses; problems instead of errors."""
-    script = Path(script)
+    # Effects resolve their files against absolute folders: relative names given here
+    # would not compare equal to them, and those files would be left out.
+    script = Path(script).absolute()
+    assets_folders = [Path(folder).absolute() for folder in assets_folders]
     c = _Collector(script, assets_folders)
     registry = plugins.registry(c.base)
     with assets.recording() as lookups:
