@@ -322,3 +322,12 @@ def test_rest_sends_the_helpers_to_sleep_and_the_next_batch_wakes_them():
         threading.Event().wait(0.005)
     assert pool._sleepers == 1
     assert pool.run(lambda rows: rows[1] - rows[0], [0, 5, 10, 15, 20], 2) == 20
+
+
+def test_local_workers_share_the_cores_unless_a_count_is_asked_for(monkeypatch):
+    monkeypatch.setattr(threads, "_count", None)
+    monkeypatch.delenv("DEMOKIT_THREADS", raising=False)
+    monkeypatch.setattr(threads, "cores", lambda: 8)
+    assert [threads.per_process(n) for n in (1, 2, 3, 16)] == [8, 4, 2, 1]
+    threads.configure(3)
+    assert threads.per_process(2) == 3

@@ -13,8 +13,11 @@ from demokit.errors import UsageError
 def connect(jobs: int | None, scheduler: str | None) -> Iterator:
     """A ``distributed.Client``; a local cluster (``jobs`` single-threaded worker processes,
     quiet logs, its web server on a free port, never a fixed one another cluster holds)
-    is started for the block and shut down after it."""
+    is started for the block and shut down after it. Its workers draw with the cores
+    shared out between them (more threads than cores only wait for each other)."""
     from distributed import Client, LocalCluster
+
+    from demokit.raster import threads
 
     if scheduler is not None:
         try:
@@ -30,6 +33,7 @@ def connect(jobs: int | None, scheduler: str | None) -> Iterator:
         processes=True,
         dashboard_address=":0",
         silence_logs=logging.ERROR,
+        env={threads.ENV: str(threads.per_process(jobs or 1))},
     )
     with cluster, Client(cluster) as client:
         yield client

@@ -51,6 +51,13 @@ def configure(n: int | None) -> int:
     return _count
 
 
+def per_process(processes: int) -> int:
+    """Threads for each of ``processes`` local worker processes sharing this machine: the
+    count asked for (``--threads``, ``DEMOKIT_THREADS``), else the cores shared out."""
+    count()
+    return _count if not _automatic and _count is not None else max(1, cores() // max(processes, 1))
+
+
 def count() -> int:
     """The thread count set (configured on first use)."""
     return _count if _count is not None else configure(None)
