@@ -33,6 +33,7 @@ import numpy as np
 from demokit import atomic, pngio
 from demokit.errors import InputError, UsageError
 from demokit.framebuffer import Framebuffer
+from demokit.script import at_size
 
 #: Video suffix → (video codec arguments, audio codec arguments) for ffmpeg.
 VIDEO_FORMATS: dict[str, tuple[list[str], list[str]]] = {
@@ -332,12 +333,14 @@ def render(
     start: float = 0.0,
     end: float | None = None,
     size: tuple[int, int] | None = None,
+    scale: int = 1,
     force: bool = False,
     jobs: int | None = None,
     scheduler: str | None = None,
     progress: IO[str] | None = None,
 ) -> int:
     """Render ``demo`` frames [start, end) to ``out``; returns the number of frames written.
+    Frames are drawn at ``size`` (default: the script's) and written ``scale`` times larger.
 
     With ``jobs`` or ``scheduler`` the frames are drawn by worker processes (a local Dask
     cluster of ``jobs`` workers, or the cluster at ``scheduler``) and come back in order:
@@ -349,7 +352,8 @@ def render(
         raise UsageError(f"nothing to render: the end ({end:g}s) is not after the start ({start:g}s)")
     out = Path(out)
     check_output(out, list(demo.watch_files) + [demo.path], force)
-    width, height = size or (demo.width, demo.height)
+    demo = at_size(demo, size)
+    width, height = demo.width * scale, demo.height * scale
     n = frame_count(start, end, fps)
     if out.suffix.lower() == IMAGE_SUFFIX and n != 1:
         raise UsageError(

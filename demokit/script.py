@@ -9,7 +9,7 @@ format is documented in ``docs/script-format.md``.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -518,3 +518,8 @@ def load_demo(path: str | Path, registry: plugins.Registry | None = None, assets
     if reader.ch.errors:
         raise InputErrors(reader.ch.errors)
     return demo
+
+
+def at_size(demo: Demo, size: tuple[int, int] | None) -> Demo:
+    """``demo`` drawn at ``size`` (WIDTH, HEIGHT) instead of its script's screen size; None keeps it."""
+    return demo if size is None else replace(demo, width=size[0], height=size[1])

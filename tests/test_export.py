@@ -15,7 +15,7 @@ from demokit.cli import main
 from demokit.errors import InputError, UsageError
 from demokit.framebuffer import Framebuffer
 from demokit.runner import Runner
-from demokit.script import load_demo
+from demokit.script import at_size, load_demo
 
 SCRIPT = """\
 screen: {size: 32x20}
@@ -52,13 +52,26 @@ def test_png_frames_are_numbered_8bit_and_identical_across_renders(script, tmp_p
     assert np.array_equal(pixels, fb.pixels) and np.array_equal(palette, fb.palette)
 
 
-def test_start_end_and_size_select_and_scale_frames(script, tmp_path):
+def test_start_end_and_scale_select_and_enlarge_frames(script, tmp_path):
     demo = load_demo(script)
-    assert export.render(demo, tmp_path / "f", fps=8, start=0.5, end=1.0, size=(96, 40), progress=None) == 4
+    assert export.render(demo, tmp_path / "f", fps=8, start=0.5, end=1.0, scale=3, progress=None) == 4
     pixels, _ = pngio.read_indexed(tmp_path / "f" / "frame_000002.png")
     fb = Framebuffer(32, 20)
     Runner(demo).render(0.5 + 2 / 8, fb)
-    assert np.array_equal(pixels, np.repeat(np.repeat(fb.pixels, 2, 0), 3, 1))
+    assert np.array_equal(pixels, np.repeat(np.repeat(fb.pixels, 3, 0), 3, 1))
+
+
+def test_size_draws_the_frames_at_that_size(script, tmp_path):
+    """``render --size`` as ``play --size``: the effects draw a larger framebuffer, nothing is scaled."""
+    demo = load_demo(script)
+    assert export.render(demo, tmp_path / "f", fps=8, start=0.5, end=0.75, size=(96, 40), scale=2, progress=None) == 2
+    pixels, _ = pngio.read_indexed(tmp_path / "f" / "frame_000001.png")
+    fb = Framebuffer(96, 40)
+    Runner(at_size(demo, (96, 40))).render(0.5 + 1 / 8, fb)
+    assert pixels.shape == (80, 192) and np.array_equal(pixels, np.repeat(np.repeat(fb.pixels, 2, 0), 2, 1))
+    small = Framebuffer(32, 20)
+    Runner(demo).render(0.5 + 1 / 8, small)
+    assert not np.array_equal(fb.pixels, np.repeat(np.repeat(small.pixels, 2, 0), 3, 1))  # drawn, not enlarged
 
 
 def test_scale_nearest_samples_pixel_centres():
@@ -132,7 +145,7 @@ def test_mp4_has_the_frames_and_the_music(script, tmp_path):
     demo = load_demo(script)
     out = tmp_path / "out" / "demo.mp4"
     out.parent.mkdir()
-    assert export.render(demo, out, fps=10, size=(64, 40), progress=None) == 20
+    assert export.render(demo, out, fps=10, scale=2, progress=None) == 20
     info = probe(out)
     assert "Video: h264" in info and "64x40" in info and "Audio: aac" in info and "Duration: 00:00:02.0" in info
     video = decode(out, 64, 40)

@@ -206,10 +206,9 @@ def test_play_size_draws_frames_at_that_size_and_keeps_it_on_reload(write_script
     """``demokit play --size``: the player's framebuffer, so every effect, is that size."""
     from test_player import with_bar
 
-    from demokit.commands._options import at_size
     from demokit.player import Player
     from demokit.player.clock import FixedClock
-    from demokit.script import load_demo
+    from demokit.script import at_size, load_demo
 
     path = write_script(with_bar())
     p = Player(

@@ -108,10 +108,10 @@ def player(
     other work, what the frames cost rather than how long they waited). Uses whatever SDL
     video driver is set (dummy: headless)."""
     driver = _video_driver()
-    from demokit.commands._options import at_size
     from demokit.player import Player
     from demokit.player.clock import FixedClock
     from demokit.player.display import Display
+    from demokit.script import at_size
 
     d = at_size(_default_demo(), size)
     window = size or window

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import re
 
 from demokit.errors import UsageError
@@ -16,6 +15,13 @@ def parse_size(text: str, limit: int = 16384) -> tuple[int, int]:
     if not m or not (1 <= int(m[1]) <= limit and 1 <= int(m[2]) <= limit):
         raise UsageError(f"--size {text!r}: expected WxH such as 640x480, width and height 1..{limit}")
     return int(m[1]), int(m[2])
+
+
+def scale_factor(text: str) -> int:
+    """A whole-number pixel scale 1..64 (argparse type)."""
+    if not text.isdigit() or not 1 <= int(text) <= 64:
+        raise argparse.ArgumentTypeError(f"expected a whole number from 1 to 64, got {text!r}")
+    return int(text)
 
 
 def add_threads(parser: argparse.ArgumentParser) -> None:
@@ -35,8 +41,3 @@ def _threads(text: str) -> int:
         return threads.configure(None if text == threads.ENV else threads.parse(text, "--threads"))
     except ValueError as e:
         raise argparse.ArgumentTypeError(str(e)) from None
-
-
-def at_size(demo, size: tuple[int, int] | None):
-    """``demo`` drawn at ``size`` (WIDTH, HEIGHT) instead of its script's screen size; None keeps it."""
-    return demo if size is None else dataclasses.replace(demo, width=size[0], height=size[1])

@@ -21,18 +21,13 @@ import sys
 from typing import TYPE_CHECKING
 
 from demokit import scriptargs
-from demokit.commands._options import add_threads, at_size
+from demokit.commands._options import add_threads, scale_factor
 from demokit.commands.render import _size
+from demokit.script import at_size
 
 if TYPE_CHECKING:
     from demokit.script import Demo
     from demokit.sync.session import Session
-
-
-def _scale(text: str) -> int:
-    if not text.isdigit() or not 1 <= int(text) <= 64:
-        raise argparse.ArgumentTypeError(f"expected a whole number from 1 to 64, got {text!r}")
-    return int(text)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -40,7 +35,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_threads(parser)
     parser.add_argument("--window", action="store_true", help="play in a window instead of fullscreen")
     parser.add_argument(
-        "--scale", type=_scale, help="screen pixels per framebuffer pixel (default: the largest that fits)"
+        "--scale", type=scale_factor, help="screen pixels per framebuffer pixel (default: the largest that fits)"
     )
     parser.add_argument(
         "--size", type=_size, help="draw the frames at WIDTHxHEIGHT, not scaled up (default: the script's)"

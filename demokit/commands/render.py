@@ -6,12 +6,15 @@ video with the music muxed in; .png is one picture (--at TIME); any other -o is 
 folder of frame_000000.png, ... An existing output is replaced only with --force, never
 the script or an asset. --jobs N draws frames in N worker processes, --scheduler on a
 Dask cluster: the same frames, in parallel (when that pays: docs/render-farm.md).
+--size draws the frames at another size than the script's (as play --size); --scale N
+enlarges each drawn frame N times, nearest neighbour, keeping the pixel look.
 
 examples:
   demokit render demo.yaml -o demo.mp4
   demokit render demo.yaml -o frames --fps 30 --start 4:0 --end 32b
   demokit render demo.yaml -o shot.png --at 78
   demokit render demo.yaml -o big.mp4 --size 1920x1080 --jobs 2 --force
+  demokit render demo.yaml -o pixels.mp4 --scale 6   (320x200 drawn, 1920x1200 written)
   demokit render demo.yaml -o big.mp4 --scheduler tcp://farm:8786
   demokit render classic1998 -o classic.mp4   (a bundled demo, by name)
 """
@@ -23,7 +26,7 @@ import sys
 from pathlib import Path
 
 from demokit import interrupts, scriptargs
-from demokit.commands._options import add_threads, parse_size
+from demokit.commands._options import add_threads, parse_size, scale_factor
 from demokit.errors import UsageError
 from demokit.scriptargs import demo_time
 
@@ -66,7 +69,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--end", help="end time, exclusive (a time or a marker's name; default: the end of the demo)")
     parser.add_argument("--at", help="render the one frame at this time or marker (for an -o ending in .png)")
     parser.add_argument(
-        "--size", type=_size, help="output size WIDTHxHEIGHT, nearest-neighbour scaled (default: the script's)"
+        "--size", type=_size, help="draw the frames at WIDTHxHEIGHT, not scaled up (default: the script's)"
+    )
+    parser.add_argument(
+        "--scale",
+        type=scale_factor,
+        default=1,
+        help="write each frame N times larger, nearest neighbour (the pixel look; default 1)",
     )
     parser.add_argument("--force", action="store_true", help="replace an existing output")
     parser.add_argument("--jobs", type=_jobs, help="draw frames in N worker processes (a local Dask cluster)")
@@ -92,6 +101,7 @@ def run(args: argparse.Namespace) -> int:
                 start=start,
                 end=end,
                 size=args.size,
+                scale=args.scale,
                 force=args.force,
                 jobs=args.jobs,
                 scheduler=args.scheduler,

@@ -40,6 +40,7 @@ def farmed_frames(
     drawn by the cluster; at most :func:`chunks.window` chunks are in flight or waiting."""
     archive = ship.demo_archive(demo)
     key = ship.digest(archive)
+    size = (demo.width, demo.height)  # the script's, or the one the render asked for
     with cluster.connect(jobs, scheduler) as client:
         shipped = client.scatter(archive, broadcast=True, hash=False)
         todo = iter(chunks.chunk_ranges(total, chunk_frames))
@@ -48,7 +49,9 @@ def farmed_frames(
         def submit_next() -> None:
             for first, count in todo:
                 pending.append(
-                    client.submit(render_chunk, shipped, key, fps, start, first, count, retries=RETRIES, pure=False)
+                    client.submit(
+                        render_chunk, shipped, key, size, fps, start, first, count, retries=RETRIES, pure=False
+                    )
                 )
                 return
 

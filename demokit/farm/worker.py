@@ -12,11 +12,11 @@ from demokit.errors import InputError, InputErrors
 from demokit.export import drawn_frames
 from demokit.pack import open_archive
 from demokit.runner import Runner
-from demokit.script import load_demo
+from demokit.script import at_size, load_demo
 
-#: The demo this worker process set up last, by archive digest (one at a time: a worker
-#: serves one render after another, never keeping old demos in memory).
-_opened: dict[str, tuple[Runner, tempfile.TemporaryDirectory]] = {}
+#: The demo this worker process set up last, by archive digest and size (one at a time: a
+#: worker serves one render after another, never keeping old demos in memory).
+_opened: dict[tuple[str, tuple[int, int]], tuple[Runner, tempfile.TemporaryDirectory]] = {}
 #: Where this worker unpacked the demo it opened last (error lines name it as DEMO_FOLDER).
 _unpacked: list[Path] = []
 
@@ -38,23 +38,26 @@ class Chunk:
     errors: list[str] = field(default_factory=list)
 
 
-def _runner(archive: bytes, digest: str) -> Runner:
-    if digest not in _opened:
+def _runner(archive: bytes, digest: str, size: tuple[int, int]) -> Runner:
+    key = (digest, size)
+    if key not in _opened:
         for _, folder in _opened.values():
             folder.cleanup()
         _opened.clear()
         folder = tempfile.TemporaryDirectory(prefix="demokit-farm-")
         script = open_archive(archive, Path(folder.name))  # checked as `demokit pack` does
         _unpacked[:] = [script.parent]
-        _opened[digest] = (Runner(load_demo(script)), folder)
-    return _opened[digest][0]
+        _opened[key] = (Runner(at_size(load_demo(script), size)), folder)
+    return _opened[key][0]
 
 
-def render_chunk(archive: bytes, digest: str, fps: float, start: float, first: int, count: int) -> Chunk:
-    """Draw frames ``first .. first + count - 1`` of a render from ``start`` at ``fps``."""
+def render_chunk(
+    archive: bytes, digest: str, size: tuple[int, int], fps: float, start: float, first: int, count: int
+) -> Chunk:
+    """Draw frames ``first .. first + count - 1`` of a render from ``start`` at ``fps``, at ``size``."""
     chunk = Chunk(first)
     try:
-        frames = drawn_frames(_runner(archive, digest), fps, start, first, count)
+        frames = drawn_frames(_runner(archive, digest, size), fps, start, first, count)
         chunk.frames = [(pixels.copy(), palette.copy()) for pixels, palette in frames]
     except InputErrors as e:
         chunk.errors = _lines(e.errors)
