@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from sound import write_tone
+from test_scene_cli import TINY_ASC
 
 from demokit.errors import InputError
 from demokit.framebuffer import Framebuffer
@@ -99,26 +100,14 @@ def test_collect_names_every_file_as_play_finds_it(demo_dir):
     assert c.packages["numpy"] == np.__version__  # the plugin imports numpy
 
 
-TRIANGLE_ASC = """Named object: "tri"
-Tri-mesh, Vertices: 3     Faces: 1
-Vertex list:
-Vertex 0:  X: -10     Y: 0     Z: -8
-Vertex 1:  X: 10     Y: 0     Z: -8
-Vertex 2:  X: 0     Y: 0     Z: 10
-Face list:
-Face 0:    A:0 B:1 C:2 AB:1 BC:1 CA:1
-Material:"STONE"
-"""
-
-
 def test_a_relative_script_name_collects_the_files_effects_resolve(tmp_path, monkeypatch):
     """``demokit pack demos/x.yaml`` (and ``render --jobs``, which packs) run from another
     folder: a texture scene3d resolves beside the script was left out of the archive."""
     root = tmp_path / "demos"
     root.mkdir()
     make_png(root / "stone.png", 3)
-    (root / "tri.asc").write_text(TRIANGLE_ASC)
-    clip = "{effect: scene3d, start: 0, end: 1, params: {scene: tri.asc, textures: STONE=stone.png}}"
+    (root / "tri.asc").write_text(TINY_ASC)
+    clip = "{effect: scene3d, start: 0, end: 1, params: {scene: tri.asc, textures: RED=stone.png}}"
     (root / "x.yaml").write_text(f"screen: {{size: 16x8}}\nclips:\n  - {clip}\n")
     monkeypatch.chdir(tmp_path)
     c = collect(Path("demos/x.yaml"))

@@ -269,21 +269,22 @@ def test_automatic_mode_draws_on_one_thread_while_every_core_is_busy(monkeypatch
 
 
 def test_pool_works_after_its_helpers_went_to_sleep():
-    """Past the busy wait, helpers sleep; the next batches still wake them and sum right."""
+    """Past the busy wait, helpers sleep; the next batch wakes one and it draws."""
     import time
 
     pool = bands.BandPool()
-    helpers = set()
-
-    def draw(rows):
-        helpers.add(threading.current_thread().name)
-        time.sleep(0.001)  # long enough that a helper takes a band
-        return rows[1] - rows[0]
-
     for _ in range(3):
+        joined = threading.Event()
+
+        def draw(rows, joined=joined):
+            if threading.current_thread() is threading.main_thread() and rows[0] == 0:
+                assert joined.wait(10), "no helper took a band"  # the caller holds band 0 until one does
+            else:
+                joined.set()
+            return rows[1] - rows[0]
+
         assert pool.run(draw, list(range(0, 41, 5)), 3) == 40
         time.sleep(3 * bands.SPIN_SECONDS)  # every helper past its busy wait, asleep
-    assert len(helpers) > 1, "the helpers drew bands"
 
 
 def test_pool_without_busy_waits(monkeypatch):

@@ -12,15 +12,21 @@ from numba.core import cgutils, types
 from numba.extending import intrinsic
 
 
+def element_pointer(context, builder, signature, args):
+    """In an intrinsic's code generation: the address of ``arr[i]`` for arguments ``(arr, i, ...)``
+    (1-D array, ``0 <= i < len(arr)``: no wraparound, no bounds check)."""
+    aryty = signature.args[0]
+    ary = context.make_array(aryty)(context, builder, args[0])
+    return cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False, boundscheck=False)
+
+
 @intrinsic
 def prefetch(typingctx, arr, i):
     """Hint that ``arr[i]`` (1-D array, ``0 <= i < len(arr)``) will be written soon."""
     sig = types.void(arr, i)
 
     def codegen(context, builder, signature, args):
-        aryty = signature.args[0]
-        ary = context.make_array(aryty)(context, builder, args[0])
-        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False, boundscheck=False)
+        ptr = element_pointer(context, builder, signature, args)
         i8p = ir.IntType(8).as_pointer()
         i32 = ir.IntType(32)
         fn = cgutils.get_or_insert_function(

@@ -20,6 +20,7 @@ from numba.core import cgutils, types
 from numba.extending import intrinsic
 
 from demokit.jit import kernel
+from demokit.raster.prefetch import element_pointer
 
 _X86 = platform.machine().lower() in ("x86_64", "amd64", "i386", "i686")
 
@@ -30,10 +31,7 @@ def _load_acquire(typingctx, arr, i):
     sig = types.int64(arr, i)
 
     def codegen(context, builder, signature, args):
-        aryty = signature.args[0]
-        ary = context.make_array(aryty)(context, builder, args[0])
-        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False, boundscheck=False)
-        return builder.load_atomic(ptr, "acquire", 8)
+        return builder.load_atomic(element_pointer(context, builder, signature, args), "acquire", 8)
 
     return sig, codegen
 
@@ -44,10 +42,7 @@ def _store_release(typingctx, arr, i, value):
     sig = types.void(arr, i, value)
 
     def codegen(context, builder, signature, args):
-        aryty = signature.args[0]
-        ary = context.make_array(aryty)(context, builder, args[0])
-        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False, boundscheck=False)
-        builder.store_atomic(args[2], ptr, "release", 8)
+        builder.store_atomic(args[2], element_pointer(context, builder, signature, args), "release", 8)
         return context.get_dummy_value()
 
     return sig, codegen
