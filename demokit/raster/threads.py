@@ -54,8 +54,8 @@ def configure(n: int | None) -> int:
 def per_process(processes: int) -> int:
     """Threads for each of ``processes`` local worker processes sharing this machine: the
     count asked for (``--threads``, ``DEMOKIT_THREADS``), else the cores shared out."""
-    count()
-    return _count if not _automatic and _count is not None else max(1, cores() // max(processes, 1))
+    n = count()
+    return max(1, cores() // max(processes, 1)) if _automatic else n
 
 
 def count() -> int:
