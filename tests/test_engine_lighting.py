@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from demokit.engine.lighting import LightSet, Surface, cone_factor, env_uv, intensities, unit_rows
+from demokit.engine.lighting import LightSet, Surface, env_uv, intensities, unit_rows
 from demokit.engine.transform import Pose
+from demokit.engine.vertex_kernels import cone_factor
 from demokit.formats.model import Light
 
 UP = np.array([[0.0, 0.0, 1.0]])
@@ -43,7 +44,7 @@ def test_spot_cone_hotspot_falloff():
 
 def test_cone_factor_is_monotonic_and_bounded():
     c = np.cos(np.radians(np.linspace(0, 60, 61)))
-    f = cone_factor(c, np.cos(np.radians(10)), np.cos(np.radians(30)))
+    f = np.array([cone_factor(x, np.cos(np.radians(10)), np.cos(np.radians(30))) for x in c])
     assert f[0] == 1 and f[-1] == 0 and np.all(np.diff(f) <= 0)
 
 

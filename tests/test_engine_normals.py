@@ -2,7 +2,8 @@
 
 import numpy as np
 
-from demokit.engine.normals import face_normals, face_planes, front_facing, smooth_normals
+from demokit.engine.normals import face_normals, face_planes, smooth_normals
+from demokit.engine.vertex_kernels import front_faces
 
 
 def cube():
@@ -71,10 +72,11 @@ def test_back_faces_are_those_whose_plane_the_eye_is_behind():
     v, f = cube()
     planes = face_planes(v, f)
     eye = np.array([0.5, 0.5, 10.0])  # above: sees the top (z = 1) side only
-    vis = front_facing(planes, eye)
+    shown, vis = front_faces(planes, eye, f)
     top = np.all(v[f][:, :, 2] == 1, axis=1)
     assert np.array_equal(vis, top)
+    assert np.array_equal(shown, f[top])
     # the same test in object space holds for a mirrored, scaled pose of the cube
     a = np.diag([2.0, -1.0, 0.5])
     world_eye = a @ eye + [1, 2, 3]
-    assert np.array_equal(front_facing(planes, np.linalg.solve(a, world_eye - [1, 2, 3])), top)
+    assert np.array_equal(front_faces(planes, np.linalg.solve(a, world_eye - [1, 2, 3]), f)[1], top)

@@ -74,14 +74,6 @@ def spot_cones(light: model.Light) -> tuple[float, float]:
     return min(max(hot, 0.0), fall), fall
 
 
-def cone_factor(cos_angle: np.ndarray, cos_hot: float, cos_fall: float) -> np.ndarray:
-    """1 inside the hotspot, 0 outside the falloff, a smooth step between."""
-    if cos_hot <= cos_fall:
-        return (cos_angle >= cos_fall).astype(np.float64)
-    s = np.clip((cos_angle - cos_fall) / (cos_hot - cos_fall), 0.0, 1.0)
-    return s * s * (3.0 - 2.0 * s)
-
-
 @dataclass
 class Surface:
     """Points and unit normals to light, with the per-vertex terms every light reuses
@@ -101,27 +93,23 @@ class Surface:
 
 
 def intensities(surface: Surface, lights: LightSet) -> np.ndarray:
-    """(N,) Gouraud intensity 0..1: ambient + Σ strength · max(0, n·l̂) · spot cone."""
-    total = np.full(len(surface.points), lights.ambient)
-    for k in range(len(lights.strength)):
-        pos = lights.positions[k]
-        lambert = surface.normals @ pos
-        lambert -= surface.n_dot_p
-        dist = surface.points @ (-2.0 * pos)
-        dist += surface.p_sq + float(pos @ pos)
-        np.sqrt(np.maximum(dist, 1e-24, out=dist), out=dist)
-        np.maximum(lambert, 0.0, out=lambert)
-        lambert /= dist
-        if lights.cos_fall[k] > -2.0:
-            axis = lights.axis[k]
-            cos_a = surface.points @ axis
-            cos_a -= float(pos @ axis)
-            cos_a /= dist
-            lambert *= cone_factor(cos_a, lights.cos_hot[k], lights.cos_fall[k])
-        lambert *= lights.strength[k]
-        total += lambert
-    np.maximum(total, 0.0, out=total)  # np.clip's result, without its overhead
-    return np.minimum(total, 1.0, out=total)
+    """(N,) Gouraud intensity 0..1: ambient + Σ strength · max(0, n·l̂) · spot cone, where
+    n·l̂ = (n·L − n·p) / |L − p| and |L − p|² = |L|² − 2 p·L + |p|² (compiled: one pass over
+    the surface per light, :mod:`demokit.engine.vertex_kernels`)."""
+    from demokit.engine import vertex_kernels
+
+    return vertex_kernels.intensities(
+        surface.points,
+        surface.normals,
+        surface.n_dot_p,
+        surface.p_sq,
+        float(lights.ambient),
+        np.ascontiguousarray(lights.positions, dtype=np.float64).reshape(-1, 3),
+        np.ascontiguousarray(lights.strength, dtype=np.float64),
+        np.ascontiguousarray(lights.axis, dtype=np.float64).reshape(-1, 3),
+        np.ascontiguousarray(lights.cos_hot, dtype=np.float64),
+        np.ascontiguousarray(lights.cos_fall, dtype=np.float64),
+    )
 
 
 def unit_rows(v: np.ndarray) -> np.ndarray:

@@ -28,16 +28,6 @@ def face_planes(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | N
     return np.concatenate([n, d[:, None]], axis=1)
 
 
-def front_facing(planes: np.ndarray, eye: np.ndarray) -> np.ndarray:
-    """(M,) bool: faces whose front the eye (in the planes' space) can see.
-
-    Which side of a plane a point is on survives every affine map (normals map by the
-    inverse transpose), so testing the eye brought into object space is exact even for
-    scaled or mirrored objects, whose screen winding flips but whose outside does not.
-    """
-    return planes[:, :3] @ eye + planes[:, 3] > 0
-
-
 @dataclass
 class SmoothNormals:
     """The split mesh: ``source[i]`` is the original vertex of new vertex i, ``faces``

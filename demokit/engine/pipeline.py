@@ -18,7 +18,7 @@ import numpy as np
 from demokit.engine import lighting
 from demokit.engine.camera import Camera, Frustum
 from demokit.engine.materials import Materials
-from demokit.engine.normals import face_normals, face_planes, front_facing, smooth_normals
+from demokit.engine.normals import face_normals, face_planes, smooth_normals
 from demokit.engine.transform import Pose
 from demokit.formats import model
 
@@ -150,8 +150,10 @@ def draw_object(
     specular, shininess) for the phong and phong_env modes. Texture modes on a mesh
     without mapping coordinates fall back to gouraud in the material's colour.
     """
-    from demokit.raster import draw_mesh
+    from demokit.engine import vertex_kernels
+    from demokit.raster import bands, draw_mesh
 
+    bands.wake()  # sleeping raster threads get up while the vertices are done
     m = view.rotation @ pose.matrix
     t = view.rotation @ pose.translation + view.translation
     centre = m @ mesh.centre + t
@@ -159,19 +161,18 @@ def draw_object(
         return 0
     inv = pose.inverse()
     eye = inv.apply(view.camera.position[None, :])[0]
-    visible = front_facing(mesh.planes, eye)
-    if not visible.any():
+    front, visible = vertex_kernels.front_faces(mesh.planes, eye, mesh.groups[0].tris)
+    if not len(front):
         return 0
     mode = "gouraud" if shading in UV_MODES and (mesh.uv is None or not materials.textured) else shading
-    cam_xyz = mesh.vertices @ m.T + t
+    cam_xyz = vertex_kernels.transform(mesh.vertices, m, t)
     attrs = _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong or {})
     drawn = 0
     for group in mesh.groups:
-        shown = visible if len(mesh.groups) == 1 else visible[group.faces]
-        tris = np.compress(shown, group.tris, axis=0)
+        tris = front if len(mesh.groups) == 1 else np.compress(visible[group.faces], group.tris, axis=0)
         if len(tris):
             look = materials.look(group.material)
-            faces = np.compress(shown, group.faces) if mode == "flat" else None
+            faces = np.compress(visible[group.faces], group.faces) if mode == "flat" else None
             args = _group_inputs(mode, attrs, look, materials, mesh, faces)
             drawn += draw_mesh(fb, cam_xyz, tris, mode, view.projection, cull=False, **args)
     return drawn

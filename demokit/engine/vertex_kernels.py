@@ -1,0 +1,110 @@
+"""The engine's per-vertex and per-face work of a frame as compiled loops: transforms,
+back-face tests and Gouraud intensities, one pass over the mesh each.
+
+In numpy this was a dozen small array operations per object and light, each a pass over
+memory and a few microseconds of dispatch: at 640×480 a third of a LUDWIG frame. The
+loops compute the same expressions in the same order, with the fused multiply-adds of the
+BLAS kernels that drew the reference frames (OpenBLAS on AVX-512: a matrix product sums
+``fma(z, c, fma(y, b, x * a))``, a matrix-vector product ``fma(z, c, fma(x, a, y * b))``),
+so every picture keeps its bits, and now has them on every machine whatever BLAS numpy
+uses. NaN goes through as numpy's ``maximum``/``minimum`` pass it on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba.core import types
+from numba.extending import intrinsic
+
+from demokit.jit import kernel
+
+
+@intrinsic
+def _fma(typingctx, a, b, c):
+    """``a * b + c`` rounded once (``llvm.fma``; a library call where the CPU has no FMA)."""
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        return builder.fma(*args)
+
+    return sig, codegen
+
+
+@kernel
+def _row_dot(a, i, v0, v1, v2):
+    """``a[i, :3] · v`` in the order of a matrix-vector product."""
+    return _fma(a[i, 2], v2, _fma(a[i, 0], v0, a[i, 1] * v1))
+
+
+@kernel
+def transform(points, m, t):
+    """(N, 3) ``points @ m.T + t``: object space to camera space."""
+    out = np.empty((points.shape[0], 3))
+    for i in range(points.shape[0]):
+        x, y, z = points[i, 0], points[i, 1], points[i, 2]
+        for j in range(3):
+            out[i, j] = _fma(z, m[j, 2], _fma(y, m[j, 1], x * m[j, 0])) + t[j]
+    return out
+
+
+@kernel
+def front_faces(planes, eye, tris):
+    """The rows of ``tris`` whose face plane (``planes`` (M, 4), one per row) has the eye on
+    its front side, in order; and the (M,) mask of them.
+
+    Which side of a plane a point is on survives every affine map (normals map by the
+    inverse transpose), so testing the eye brought into object space is exact even for
+    scaled or mirrored objects, whose screen winding flips but whose outside does not.
+    """
+    shown = np.empty(planes.shape[0], dtype=np.bool_)
+    count = 0
+    for f in range(planes.shape[0]):
+        shown[f] = _row_dot(planes, f, eye[0], eye[1], eye[2]) + planes[f, 3] > 0.0
+        count += shown[f]
+    out = np.empty((count, 3), dtype=tris.dtype)
+    k = 0
+    for f in range(planes.shape[0]):
+        if shown[f]:
+            out[k, 0], out[k, 1], out[k, 2] = tris[f, 0], tris[f, 1], tris[f, 2]
+            k += 1
+    return out, shown
+
+
+@kernel
+def cone_factor(cos_a, cos_hot, cos_fall):
+    """A spot light's weight at ``cos_a`` (cosine of the angle off its axis): 1 inside the
+    hotspot, 0 outside the falloff, a smooth step between."""
+    if cos_hot <= cos_fall:
+        return 1.0 if cos_a >= cos_fall else 0.0
+    s = (cos_a - cos_fall) / (cos_hot - cos_fall)
+    s = 0.0 if s < 0.0 else s  # np.clip: NaN stays NaN
+    s = 1.0 if s > 1.0 else s
+    return s * s * (3.0 - 2.0 * s)
+
+
+@kernel
+def intensities(points, normals, n_dot_p, p_sq, ambient, positions, strength, axis, cos_hot, cos_fall):
+    """(N,) ambient + Σ strength · max(0, n·(L − p)) / |L − p| · spot cone, clamped to 0..1:
+    one pass per light over the surface, as :func:`demokit.engine.lighting.intensities` says."""
+    n = points.shape[0]
+    total = np.full(n, ambient)
+    for k in range(positions.shape[0]):
+        l0, l1, l2 = positions[k, 0], positions[k, 1], positions[k, 2]
+        q0, q1, q2 = -2.0 * l0, -2.0 * l1, -2.0 * l2
+        l_sq = _fma(l2, l2, _fma(l1, l1, l0 * l0))
+        spot = cos_fall[k] > -2.0
+        a0, a1, a2 = axis[k, 0], axis[k, 1], axis[k, 2]
+        l_axis = _fma(l2, a2, _fma(l1, a1, l0 * a0))
+        for i in range(n):
+            lambert = _row_dot(normals, i, l0, l1, l2) - n_dot_p[i]
+            dist = _row_dot(points, i, q0, q1, q2) + (p_sq[i] + l_sq)
+            dist = np.sqrt(1e-24 if dist < 1e-24 else dist)
+            lambert = (0.0 if lambert < 0.0 else lambert) / dist
+            if spot:
+                cos_a = (_row_dot(points, i, a0, a1, a2) - l_axis) / dist
+                lambert *= cone_factor(cos_a, cos_hot[k], cos_fall[k])
+            total[i] += lambert * strength[k]
+    for i in range(n):
+        v = 0.0 if total[i] < 0.0 else total[i]
+        total[i] = 1.0 if v > 1.0 else v
+    return total

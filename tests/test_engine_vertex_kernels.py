@@ -1,0 +1,82 @@
+"""The compiled per-vertex stage computes what the engine's formulas say, NaN included."""
+
+import numpy as np
+import pytest
+
+from demokit.engine import vertex_kernels
+from demokit.engine.lighting import LightSet, Surface, intensities
+from demokit.formats.model import Light
+
+RNG = np.random.default_rng(11)
+
+
+def test_transform_is_the_affine_map():
+    points = RNG.normal(size=(500, 3)) * 50
+    m = RNG.normal(size=(3, 3))
+    t = RNG.normal(size=3) * 10
+    got = vertex_kernels.transform(points, m, t)
+    assert got.shape == (500, 3)
+    assert np.allclose(got, points @ m.T + t, rtol=1e-13, atol=1e-11)
+
+
+def test_front_faces_keep_order_and_dtype():
+    planes = np.column_stack([RNG.normal(size=(200, 3)), RNG.normal(size=200)])
+    tris = RNG.integers(0, 1000, size=(200, 3)).astype(np.int64)
+    eye = np.array([0.3, -2.0, 1.5])
+    shown, mask = vertex_kernels.front_faces(planes, eye, tris)
+    expected = planes[:, :3] @ eye + planes[:, 3] > 0
+    assert np.array_equal(mask, expected)
+    assert shown.dtype == np.int64 and np.array_equal(shown, tris[expected])
+
+
+def test_a_nan_eye_shows_no_face():
+    planes = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 1.0, 0.0, 2.0]])
+    shown, mask = vertex_kernels.front_faces(planes, np.array([np.nan, 0.0, 1.0]), np.zeros((2, 3), np.int64))
+    assert not mask.any() and shown.shape == (0, 3)
+
+
+def _by_formula(points, normals, lights: LightSet) -> np.ndarray:
+    """The intensity formula, written out per light with numpy."""
+    total = np.full(len(points), lights.ambient)
+    for k in range(len(lights.strength)):
+        to_light = lights.positions[k] - points
+        dist = np.linalg.norm(to_light, axis=1)
+        lambert = np.maximum(np.einsum("ij,ij->i", normals, to_light), 0.0) / dist
+        if lights.cos_fall[k] > -2.0:
+            cos_a = -(to_light @ lights.axis[k]) / dist
+            s = np.clip((cos_a - lights.cos_fall[k]) / (lights.cos_hot[k] - lights.cos_fall[k]), 0, 1)
+            lambert *= s * s * (3 - 2 * s)
+        total += lights.strength[k] * lambert
+    return np.clip(total, 0.0, 1.0)
+
+
+def test_intensities_follow_the_formula_for_omni_and_spot_lights():
+    points = RNG.normal(size=(300, 3))
+    normals = RNG.normal(size=(300, 3))
+    normals /= np.linalg.norm(normals, axis=1)[:, None]
+    lights = LightSet.from_lights(
+        [
+            Light("omni", np.array([4.0, 1.0, 2.0]), np.array([0.6, 0.5, 0.4])),
+            Light("spot", np.array([-3.0, 2.0, 5.0]), np.ones(3), target=np.zeros(3), hotspot=20, falloff=70),
+        ],
+        ambient=0.05,
+    )
+    got = intensities(Surface.of(points, normals), lights)
+    assert np.allclose(got, _by_formula(points, normals, lights), rtol=1e-12, atol=1e-14)
+    assert 0.05 <= got.min() and got.max() <= 1.0 and got.max() > 0.3
+
+
+def test_a_nan_point_gives_a_nan_intensity_and_spares_the_others():
+    points = np.array([[0.0, 0.0, 0.0], [np.nan, 0.0, 0.0]])
+    normals = np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 1.0]])
+    lights = LightSet.from_lights([Light("l", np.array([0.0, 0.0, 2.0]))], ambient=0.1)
+    got = intensities(Surface.of(points, normals), lights)
+    assert got[0] == pytest.approx(1.0) and np.isnan(got[1])
+
+
+@pytest.mark.parametrize(("cos_hot", "cos_fall"), [(0.9, 0.5), (0.5, 0.5)])
+def test_cone_factor_edges(cos_hot, cos_fall):
+    assert vertex_kernels.cone_factor(1.0, cos_hot, cos_fall) == 1.0
+    assert vertex_kernels.cone_factor(0.2, cos_hot, cos_fall) == 0.0
+    if cos_hot > cos_fall:
+        assert 0.0 < vertex_kernels.cone_factor(0.7, cos_hot, cos_fall) < 1.0
