@@ -44,8 +44,9 @@ def test_a_non_finite_number_names_the_file_it_came_from(pcmag, tmp_path, capsys
     pcmag.write_bytes(bytes(data))
     out = tmp_path / "x.vue"
     code, err = _convert(capsys, pcmag, "-o", out)
-    assert (
-        code == 1 and err == f"{pcmag}: cannot write nan to a VUE file: numbers must be finite (converting to {out})\n"
+    assert code == 1 and err == (
+        f"{pcmag}: byte {track + 26}: a key of the object node 'Boden' position track at frame 0 holds nan: "
+        "expected a finite number\n"
     )
     assert not out.exists()
 

@@ -4,6 +4,7 @@
 near zero are compared absolutely. The files carry 4 decimals, so ~5e-5 is exact.
 """
 
+import struct
 import subprocess
 import sys
 
@@ -111,6 +112,24 @@ def test_chunk_length_past_the_end_names_the_chunk(pcmag_bytes):
     with pytest.raises(InputError) as e:
         parse_3ds(bytes(data), "bad.3ds")
     assert f"byte {at}:" in str(e.value) and "0x4000" in str(e.value)
+
+
+def _chunk(data: bytes, cid: int, length: int | None = None) -> int:
+    """The body offset of the first chunk ``cid`` (of ``length`` bytes, when given)."""
+    at = 0
+    while True:
+        at = data.index(struct.pack("<H", cid), at + 1)
+        if length is None or struct.unpack_from("<I", data, at + 2)[0] == length:
+            return at + 6
+
+
+def test_a_nan_pivot_is_refused_with_its_byte(pcmag_bytes):
+    data = bytearray(pcmag_bytes)
+    body = _chunk(data, 0xB013, 18)
+    data[body + 4 : body + 8] = struct.pack("<f", float("nan"))
+    with pytest.raises(InputError) as e:
+        parse_3ds(bytes(data), "bad.3ds")
+    assert f"bad.3ds: byte {body + 4}:" in str(e.value) and "pivot Y = nan" in str(e.value)
 
 
 def test_not_a_3ds_file():

@@ -13,6 +13,7 @@ and evaluated by :mod:`demokit.convert.keyframer`.
 
 from __future__ import annotations
 
+import math
 import struct
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -56,6 +57,8 @@ TRACKS = {
     0xB029: ("hide", 0),
 }
 NODE_HIDDEN = 0x0800
+#: The optional key parameters in the order of their flag bits.
+SPLINE_TERMS = ("tension", "continuity", "bias", "ease to", "ease from")
 NO_PARENT = 0xFFFF
 
 
@@ -329,6 +332,13 @@ def _node(r: _Reader, kind: str, s: int, e: int, index: int) -> Node:
             node.instance = r.cstr(cs, ce, "an instance name")[0]
         elif cid == PIVOT:
             node.pivot = r.floats(cs, 3, ce, "a pivot")
+            bad = coordinate_problem(node.pivot)
+            if bad is not None:
+                raise r.fail(
+                    cs + 4 * bad,
+                    f"{kind} node {node.name!r}: pivot {'XYZ'[bad]} = {node.pivot[bad]:g}, out of range "
+                    "(coordinates must be finite and within ±1e7)",
+                )
         elif cid in TRACKS:
             name, size = TRACKS[cid]
             node.tracks[name] = _track(r, cs, ce, size, f"{kind} node {node.name!r} {name} track")
@@ -346,12 +356,24 @@ def _track(r: _Reader, s: int, e: int, size: int | None, what: str) -> RawTrack:
         for bit in range(5):
             if spline & (1 << bit):
                 (params[bit],) = r.unpack("<f", p, e, f"a key parameter of the {what}")
+                if not math.isfinite(params[bit]):
+                    raise r.fail(
+                        p,
+                        f"a key of the {what} at frame {frame} has a {SPLINE_TERMS[bit]} of {params[bit]:g}: expected a finite number",
+                    )
                 p += 4
         if size is None:
             name, p = r.cstr(p, e, f"a morph target name in the {what}")
             value: tuple = (name,)
         else:
-            value = tuple(float(x) for x in r.floats(p, size, e, f"a key value of the {what}"))
+            numbers = r.floats(p, size, e, f"a key value of the {what}")
+            bad = np.flatnonzero(~np.isfinite(numbers))
+            if bad.size:
+                raise r.fail(
+                    p + 4 * int(bad[0]),
+                    f"a key of the {what} at frame {frame} holds {numbers[bad[0]]:g}: expected a finite number",
+                )
+            value = tuple(float(x) for x in numbers)
             p += 4 * size
         keys.append(StoredKey(frame, value, Tcb(*params)))
     return RawTrack(flags, keys)
