@@ -123,7 +123,7 @@ def test_objects_outside_the_frustum_are_skipped_before_the_raster(monkeypatch):
     import demokit.raster as raster
 
     calls = []
-    monkeypatch.setattr(raster, "draw_mesh", lambda *a, **k: calls.append(1) or 0)
+    monkeypatch.setattr(raster.api, "draw_lit_mesh", lambda *a, **k: calls.append(1) or 0)
     mesh = PreparedMesh.from_mesh(sphere(radius=1, centre=(100, 0, 0)))
     cam = Camera((0, -10, 0), (0, 0, 0), fov=60)
     m = mat.build(["M"], {}, None, "gouraud")

@@ -102,3 +102,58 @@ def test_phong_light_is_normalised_and_validated():
         PhongLight((0, 0, 0), (0, 0, 1))
     with pytest.raises(ValueError, match=">= 0"):
         PhongLight((0, 0, 1), (0, 0, 1), ambient=-1)
+
+
+@pytest.mark.parametrize("shading", ["gouraud", "texture_gouraud"])
+def test_draw_lit_mesh_draws_what_draw_mesh_draws(shading):
+    from demokit.bench.raster import scene
+    from demokit.raster.api import draw_lit_mesh
+
+    sc = scene(160, 120)
+    kw = sc.kwargs(shading)
+    columns = [kw["intensity"][:, None]] + ([kw["uv"]] if shading == "texture_gouraud" else [])
+    packed = np.ascontiguousarray(np.concatenate(columns, axis=1))
+    tris = np.asarray(sc.tris, dtype=np.int64)
+    a, b = Framebuffer(160, 120), Framebuffer(160, 120)
+    n_a = raster.draw_mesh(a, sc.xyz, tris, shading, sc.proj, **kw)
+    n_b = draw_lit_mesh(
+        b,
+        sc.xyz,
+        tris,
+        shading,
+        sc.proj,
+        packed,
+        color=kw["color"],
+        shade_table=kw["shade_table"],
+        texture=kw.get("texture"),
+    )
+    assert n_a == n_b > 1000
+    assert np.array_equal(a.pixels, b.pixels) and np.array_equal(a.zbuf, b.zbuf)
+
+
+@pytest.mark.parametrize(
+    ("shading", "attr", "tris", "message"),
+    [
+        ("flat", np.zeros((3, 1)), np.array(TRI), "gouraud or texture_gouraud"),
+        ("gouraud", np.zeros((3, 3)), np.array(TRI), r"attr must have shape \(3, 1\)"),
+        ("texture_gouraud", np.zeros((2, 3)), np.array(TRI), r"attr must have shape \(3, 3\)"),
+        ("gouraud", np.zeros((3, 1)), np.array(TRI, dtype=np.int32), "int64"),
+    ],
+)
+def test_draw_lit_mesh_checks_its_arrays(shading, attr, tris, message):
+    from demokit.raster import Projection
+    from demokit.raster.api import draw_lit_mesh
+
+    xyz = np.array([[0.0, 0, 5], [1, 0, 5], [0, 1, 5]])
+    with pytest.raises(ValueError, match=message):
+        draw_lit_mesh(
+            Framebuffer(32, 32),
+            xyz,
+            tris,
+            shading,
+            Projection.for_screen(32, 32),
+            attr,
+            color=1,
+            shade_table=TABLE,
+            texture=TEX,
+        )

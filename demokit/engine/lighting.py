@@ -92,13 +92,14 @@ class Surface:
         return cls(points, normals, np.einsum("ij,ij->i", normals, points), np.einsum("ij,ij->i", points, points))
 
 
-def intensities(surface: Surface, lights: LightSet) -> np.ndarray:
+def intensities(surface: Surface, lights: LightSet, extra: np.ndarray | None = None) -> np.ndarray:
     """(N,) Gouraud intensity 0..1: ambient + Σ strength · max(0, n·l̂) · spot cone, where
     n·l̂ = (n·L − n·p) / |L − p| and |L − p|² = |L|² − 2 p·L + |p|² (compiled: one pass over
-    the surface per light, :mod:`demokit.engine.vertex_kernels`)."""
+    the surface per light, :mod:`demokit.engine.vertex_kernels`). With ``extra`` (N, E):
+    (N, 1 + E), the intensities then those columns, as the rasterizer takes them."""
     from demokit.engine import vertex_kernels
 
-    return vertex_kernels.intensities(
+    packed = vertex_kernels.intensities(
         surface.points,
         surface.normals,
         surface.n_dot_p,
@@ -109,7 +110,9 @@ def intensities(surface: Surface, lights: LightSet) -> np.ndarray:
         np.ascontiguousarray(lights.axis, dtype=np.float64).reshape(-1, 3),
         np.ascontiguousarray(lights.cos_hot, dtype=np.float64),
         np.ascontiguousarray(lights.cos_fall, dtype=np.float64),
+        np.empty((len(surface.points), 0)) if extra is None else extra,
     )
+    return packed[:, 0] if extra is None else packed
 
 
 def unit_rows(v: np.ndarray) -> np.ndarray:

@@ -152,6 +152,7 @@ def draw_object(
     """
     from demokit.engine import vertex_kernels
     from demokit.raster import bands, draw_mesh
+    from demokit.raster.api import draw_lit_mesh
 
     bands.wake()  # sleeping raster threads get up while the vertices are done
     m = view.rotation @ pose.matrix
@@ -170,11 +171,27 @@ def draw_object(
     drawn = 0
     for group in mesh.groups:
         tris = front if len(mesh.groups) == 1 else np.compress(visible[group.faces], group.tris, axis=0)
-        if len(tris):
-            look = materials.look(group.material)
-            faces = np.compress(visible[group.faces], group.faces) if mode == "flat" else None
-            args = _group_inputs(mode, attrs, look, materials, mesh, faces)
-            drawn += draw_mesh(fb, cam_xyz, tris, mode, view.projection, cull=False, **args)
+        if not len(tris):
+            continue
+        look = materials.look(group.material)
+        if "packed" in attrs and (mode == "gouraud" or look.texture is not None):
+            texture = look.texture if mode == "texture_gouraud" else None
+            drawn += draw_lit_mesh(
+                fb,
+                cam_xyz,
+                tris,
+                mode,
+                view.projection,
+                attrs["packed"],
+                color=look.color,
+                shade_table=materials.shade_table,
+                texture=texture,
+                cull=False,
+            )
+            continue
+        faces = np.compress(visible[group.faces], group.faces) if mode == "flat" else None
+        args = _group_inputs(mode, attrs, look, materials, mesh, faces)
+        drawn += draw_mesh(fb, cam_xyz, tris, mode, view.projection, cull=False, **args)
     return drawn
 
 
@@ -182,8 +199,10 @@ def _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong
     """The per-vertex (flat: per-face) attributes a shading mode reads, shared by the material groups."""
     if mode == "flat":
         return {"face_intensity": _lit(mesh.face_surface, pose, inv, lights)}
-    if mode in LIT_MODES:
-        return {"intensity": _lit(mesh.surface, pose, inv, lights)}
+    if mode in LIT_MODES:  # gouraud, texture_gouraud: the kernel's columns, intensity (and u, v)
+        uv = mesh.uv if mode == "texture_gouraud" else np.empty((len(mesh.vertices), 0))
+        packed = _lit(mesh.surface, pose, inv, lights, uv)
+        return {"intensity": packed[:, 0], "packed": packed}
     if mode in ("envmap", "phong_env", "phong"):
         normals = lighting.unit_rows(mesh.normals @ (view.rotation @ pose.normal_matrix()).T)
         light = lighting.phong_light(_key_light_cam(lights, view), centre, **phong)
@@ -200,7 +219,7 @@ def _group_inputs(mode, attrs, look, materials: Materials, mesh: PreparedMesh, f
         levels = table.shape[0]
         level = np.minimum((attrs["face_intensity"][faces] * levels).astype(np.int64), levels - 1)
         return {"color": table[level, look.color]}
-    args = {k: v for k, v in attrs.items() if k != "highlight"}
+    args = {k: v for k, v in attrs.items() if k not in ("highlight", "packed")}
     args["color"] = look.color
     args["shade_table"] = table
     textured = look.texture is not None and mesh.uv is not None
@@ -213,13 +232,16 @@ def _group_inputs(mode, attrs, look, materials: Materials, mesh: PreparedMesh, f
     return args
 
 
-def _lit(surface: lighting.Surface, pose: Pose, inv: Pose, lights: lighting.LightSet) -> np.ndarray:
+def _lit(
+    surface: lighting.Surface, pose: Pose, inv: Pose, lights: lighting.LightSet, extra: np.ndarray | None = None
+) -> np.ndarray:
     """Intensities of an object-space surface: lights moved into object space when the
-    pose keeps angles, else points to world and normals through the inverse transpose."""
+    pose keeps angles, else points to world and normals through the inverse transpose.
+    With ``extra`` (N, E): (N, 1 + E), the intensities then those columns."""
     if pose.is_similarity():
-        return lighting.intensities(surface, lights.moved(inv))
+        return lighting.intensities(surface, lights.moved(inv), extra)
     world_normals = lighting.unit_rows(surface.normals @ pose.normal_matrix().T)
-    return lighting.intensities(lighting.Surface.of(pose.apply(surface.points), world_normals), lights)
+    return lighting.intensities(lighting.Surface.of(pose.apply(surface.points), world_normals), lights, extra)
 
 
 def _key_light_cam(lights: lighting.LightSet, view: View) -> np.ndarray:

@@ -83,11 +83,17 @@ def cone_factor(cos_a, cos_hot, cos_fall):
 
 
 @kernel
-def intensities(points, normals, n_dot_p, p_sq, ambient, positions, strength, axis, cos_hot, cos_fall):
-    """(N,) ambient + Σ strength · max(0, n·(L − p)) / |L − p| · spot cone, clamped to 0..1:
-    one pass per light over the surface, as :func:`demokit.engine.lighting.intensities` says."""
+def intensities(points, normals, n_dot_p, p_sq, ambient, positions, strength, axis, cos_hot, cos_fall, extra):
+    """(N, 1 + E): per vertex the intensity ambient + Σ strength · max(0, n·(L − p)) / |L − p|
+    · spot cone, clamped to 0..1, then the E columns of ``extra`` (N, E) (the texture
+    coordinates a kernel reads beside it: one array for the rasterizer, no concatenation).
+    One pass per light over the surface, as :func:`demokit.engine.lighting.intensities` says."""
     n = points.shape[0]
-    total = np.full(n, ambient)
+    out = np.empty((n, 1 + extra.shape[1]))
+    for i in range(n):
+        out[i, 0] = ambient
+        for e in range(extra.shape[1]):
+            out[i, 1 + e] = extra[i, e]
     for k in range(positions.shape[0]):
         l0, l1, l2 = positions[k, 0], positions[k, 1], positions[k, 2]
         q0, q1, q2 = -2.0 * l0, -2.0 * l1, -2.0 * l2
@@ -103,8 +109,8 @@ def intensities(points, normals, n_dot_p, p_sq, ambient, positions, strength, ax
             if spot:
                 cos_a = (_row_dot(points, i, a0, a1, a2) - l_axis) / dist
                 lambert *= cone_factor(cos_a, cos_hot[k], cos_fall[k])
-            total[i] += lambert * strength[k]
+            out[i, 0] += lambert * strength[k]
     for i in range(n):
-        v = 0.0 if total[i] < 0.0 else total[i]
-        total[i] = 1.0 if v > 1.0 else v
-    return total
+        v = 0.0 if out[i, 0] < 0.0 else out[i, 0]
+        out[i, 0] = 1.0 if v > 1.0 else v
+    return out

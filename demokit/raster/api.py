@@ -363,6 +363,34 @@ def draw_mesh(
         normals,
         phong,
     )
+    return _clip_and_raster(fb, xyz, tris, b, proj, ztest, zwrite, cull, span)
+
+
+def draw_lit_mesh(
+    fb, cam_xyz, tris, shading, proj: Projection, attr, *, color, shade_table, texture=None, cull=True
+) -> int:
+    """:func:`draw_mesh` of ``gouraud`` or ``texture_gouraud`` for a caller whose per-vertex
+    attributes come packed as the kernel reads them: ``attr`` (V, 1) intensity, or (V, 3)
+    intensity, u, v. The engine's vertex loops write them so, which saves a concatenation
+    and the checks of arrays it has made itself (a few percent of a small frame)."""
+    width = {"gouraud": 1, "texture_gouraud": 3}.get(shading)
+    if width is None:
+        raise ValueError(f"draw_lit_mesh draws gouraud or texture_gouraud, not {shading!r}")
+    xyz = _array(cam_xyz, "cam_xyz", np.float64, (None, 3))
+    attr = _array(attr, "attr", np.float64, (len(xyz), width))
+    if tris.dtype != np.int64 or tris.ndim != 2 or tris.shape[1] != 3:
+        raise ValueError(f"tris must be (T, 3) int64 vertex indices, got {tris.dtype} {tris.shape}")
+    table = _array(shade_table, "shade_table", np.uint8, (None, 256))
+    if table.shape[0] < 1:
+        raise ValueError("shade_table needs at least one level")
+    textured = width == 3
+    tex = _array(texture, "texture", np.uint8, (256, 256)) if textured else _NO_TEXTURE
+    mode = SHADINGS.index(shading)
+    b = KernelInputs(_face_colors(color, len(tris)), attr, mode, textured, tex, _NO_TEXTURE, table, _NO_LIGHT, _NO_SPEC)
+    return _clip_and_raster(fb, xyz, tris, b, proj, True, True, cull, 16)
+
+
+def _clip_and_raster(fb, xyz, tris, b: KernelInputs, proj: Projection, ztest, zwrite, cull, span) -> int:
     if len(tris) == 0:
         return 0
     height, width = fb.height, fb.width
