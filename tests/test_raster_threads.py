@@ -142,6 +142,12 @@ def test_bands_cover_the_spanned_rows_once():
     assert _bounds(5, 6, 3) == [5, 5, 6, 6]
 
 
+def test_tall_frames_get_more_bands_a_multiple_of_the_threads():
+    assert bands.count(480, 2) == 4 and bands.count(720, 2) == 4
+    assert bands.count(1080, 2) == 6 and bands.count(2160, 2) == 12
+    assert bands.count(2160, 3) == 12 and bands.count(0, 3) == 6
+
+
 def test_pool_draws_every_band_exactly_once_and_sums():
     seen, lock = [], threading.Lock()
 

@@ -270,7 +270,7 @@ def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> 
     lo, hi = _rows_spanned(xy, height) if n > 1 and not pending else (0, height)
     if n == 1 or (len(tris) < MIN_TRIANGLES_THREADED and (hi - lo) * width < MIN_AREA_THREADED):
         return int(draw(*args, (lo, hi), clear))
-    return bands.run(lambda rows: int(draw(*args, rows, clear)), _bounds(lo, hi, n * bands.BANDS_PER_THREAD), n)
+    return bands.run(lambda rows: int(draw(*args, rows, clear)), _bounds(lo, hi, bands.count(hi - lo, n)), n)
 
 
 @lru_cache(maxsize=32)
