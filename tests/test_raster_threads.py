@@ -330,35 +330,6 @@ def test_rest_sends_the_helpers_to_sleep_and_the_next_batch_wakes_them():
     assert pool.run(lambda rows: rows[1] - rows[0], [0, 5, 10, 15, 20], 2) == 20
 
 
-def test_wake_gets_sleeping_helpers_up_to_wait_busily_for_the_coming_batch(monkeypatch):
-    from demokit.raster import spin
-
-    waits = []
-    park = spin.park
-
-    def recording_park(mark, j, value, flags, i, old, limit):
-        waits.append(limit)
-        return park(mark, j, value, flags, i, old, limit)
-
-    monkeypatch.setattr(spin, "park", recording_park)
-    pool = bands.BandPool()
-    assert pool.run(lambda rows: rows[1] - rows[0], [0, 5, 10, 15, 20], 2) == 20
-    pool.rest()
-    for _ in range(400):  # asleep: it parked without a busy wait, then slept
-        with pool._lock:
-            if pool._sleepers == 1 and waits[-1:] == [0]:
-                break
-        threading.Event().wait(0.005)
-    assert pool._sleepers == 1 and waits[-1] == 0
-    pool.wake()
-    for _ in range(400):
-        if waits[-1] > 0:
-            break
-        threading.Event().wait(0.001)
-    assert waits[-1] == pool._spin > 0, "woken, it waits busily for the batch"
-    assert pool.run(lambda rows: rows[1] - rows[0], [0, 5, 10, 15, 20], 2) == 20
-
-
 def test_local_workers_share_the_cores_unless_a_count_is_asked_for(monkeypatch):
     monkeypatch.setattr(threads, "_count", None)
     monkeypatch.delenv("DEMOKIT_THREADS", raising=False)

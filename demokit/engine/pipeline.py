@@ -151,10 +151,9 @@ def draw_object(
     without mapping coordinates fall back to gouraud in the material's colour.
     """
     from demokit.engine import vertex_kernels
-    from demokit.raster import bands, draw_mesh
+    from demokit.raster import draw_mesh
     from demokit.raster.api import draw_lit_mesh
 
-    bands.wake()  # sleeping raster threads get up while the vertices are done
     m = view.rotation @ pose.matrix
     t = view.rotation @ pose.translation + view.translation
     centre = m @ mesh.centre + t

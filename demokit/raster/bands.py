@@ -24,7 +24,7 @@ import os
 import threading
 from collections.abc import Callable, Sequence
 
-from demokit.raster import spin, threads
+from demokit.raster import spin
 from demokit.raster.threads import LIMIT
 
 #: Bands per thread: more than one, so a late thread leaves work for the others; few, since
@@ -116,7 +116,6 @@ class BandPool:
         self._posted = spin.new_flags(1)
         self._parked = spin.new_flags(LIMIT)
         self._job: _Job | None = None
-        self._resting = False
         self._sleepers = 0
         self._helpers = 0
         self._spin = -1
@@ -135,29 +134,15 @@ class BandPool:
                     posted = int(self._posted[0])
             seen = posted
             job = self._job
-            busy_wait = not self._resting  # after rest(): straight to sleep
+            busy_wait = job is not None  # after rest(): straight to sleep
             if job is not None and job.seat(h):
                 job.work()
 
     def rest(self) -> None:
         """End the helpers' busy wait now: they sleep until the next batch."""
-        self._post(None, resting=True)
-
-    def wake(self) -> None:
-        """Wake sleeping helpers to wait busily for a batch that is coming (a frame is
-        starting): the tens of microseconds a wake-up takes pass while the caller prepares it."""
-        if self._sleepers:
-            self._post(None, resting=False)
-
-    def _post(self, job: _Job | None, resting: bool) -> int:
-        """Hand ``job`` (or nothing) to the helpers; the batch's number."""
         with self._lock:
-            self._job = job
-            self._resting = resting
+            self._job = None
             self._posted[0] += 1
-            if self._sleepers and not resting:
-                self._wake.notify_all()
-            return int(self._posted[0])
 
     def _start_helpers(self, count: int) -> None:
         if self._spin < 0:
@@ -171,7 +156,12 @@ class BandPool:
         """``draw`` each band ``bounds[k]..bounds[k + 1]`` on up to ``threads`` threads; total drawn."""
         self._start_helpers(threads - 1)
         job = _Job(draw, bounds, threads - 1)
-        batch = self._post(job, resting=False)
+        with self._lock:
+            self._job = job
+            self._posted[0] += 1
+            batch = int(self._posted[0])
+            if self._sleepers:
+                self._wake.notify_all()
         job.work()
         with job.lock:
             seated = list(job.seated) if job.running else []
@@ -196,12 +186,6 @@ os.register_at_fork(after_in_child=_after_fork)
 def run(draw: Callable[[tuple[int, int]], int], bounds: Sequence[int], threads: int) -> int:
     """:meth:`BandPool.run` on the process's pool."""
     return _pool.run(draw, bounds, threads)
-
-
-def wake() -> None:
-    """:meth:`BandPool.wake` on the process's pool, when frames are drawn on several threads."""
-    if threads.now() > 1:
-        _pool.wake()
 
 
 def rest() -> None:
