@@ -173,7 +173,7 @@ def draw_object(
         if not len(tris):
             continue
         look = materials.look(group.material)
-        if "packed" in attrs and (mode == "gouraud" or look.texture is not None):
+        if "packed" in attrs:
             texture = look.texture if mode == "texture_gouraud" else None
             drawn += draw_lit_mesh(
                 fb,
@@ -200,8 +200,7 @@ def _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong
         return {"face_intensity": _lit(mesh.face_surface, pose, inv, lights)}
     if mode in LIT_MODES:  # gouraud, texture_gouraud: the kernel's columns, intensity (and u, v)
         uv = mesh.uv if mode == "texture_gouraud" else np.empty((len(mesh.vertices), 0))
-        packed = _lit(mesh.surface, pose, inv, lights, uv)
-        return {"intensity": packed[:, 0], "packed": packed}
+        return {"packed": _lit(mesh.surface, pose, inv, lights, uv)}
     if mode in ("envmap", "phong_env", "phong"):
         normals = lighting.unit_rows(mesh.normals @ (view.rotation @ pose.normal_matrix()).T)
         light = lighting.phong_light(_key_light_cam(lights, view), centre, **phong)
@@ -218,7 +217,7 @@ def _group_inputs(mode, attrs, look, materials: Materials, mesh: PreparedMesh, f
         levels = table.shape[0]
         level = np.minimum((attrs["face_intensity"][faces] * levels).astype(np.int64), levels - 1)
         return {"color": table[level, look.color]}
-    args = {k: v for k, v in attrs.items() if k not in ("highlight", "packed")}
+    args = {k: v for k, v in attrs.items() if k != "highlight"}
     args["color"] = look.color
     args["shade_table"] = table
     textured = look.texture is not None and mesh.uv is not None

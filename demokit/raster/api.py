@@ -371,8 +371,9 @@ def draw_lit_mesh(
 ) -> int:
     """:func:`draw_mesh` of ``gouraud`` or ``texture_gouraud`` for a caller whose per-vertex
     attributes come packed as the kernel reads them: ``attr`` (V, 1) intensity, or (V, 3)
-    intensity, u, v. The engine's vertex loops write them so, which saves a concatenation
-    and the checks of arrays it has made itself (a few percent of a small frame)."""
+    intensity, u, v. The engine's vertex loops write them so, which saves the concatenation
+    and conversions of draw_mesh (a few percent of a small frame); ``tris`` must be int64,
+    and a triangle with an index out of range draws nothing, as in the kernels."""
     width = {"gouraud": 1, "texture_gouraud": 3}.get(shading)
     if width is None:
         raise ValueError(f"draw_lit_mesh draws gouraud or texture_gouraud, not {shading!r}")
