@@ -238,3 +238,34 @@ def test_non_uniform_scale_lights_the_true_surface_normals():
     naive_n /= np.linalg.norm(naive_n, axis=1)[:, None]
     naive = np.clip(np.einsum("ij,ij->i", naive_n, to_light), 0, 1)
     assert np.abs(naive - expected).max() > 0.3  # transforming normals like points would be wrong
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "texture_gouraud"])
+def test_a_mesh_of_several_materials_draws_each_of_them_where_its_faces_are(shading):
+    # Three quads side by side in one mesh, materials A, B, A: group B's faces are the
+    # middle of the face list, so the back-face test must keep the face order of the mesh.
+    quads = [
+        quad(f"q{k}", [(x, 0, -1), (x + 1, 0, -1), (x + 1, 0, 1), (x, 0, 1)]) for k, x in enumerate((-1.5, -0.5, 0.5))
+    ]
+    v = np.concatenate([q.vertices for q in quads])
+    f = np.concatenate([q.faces + 4 * k for k, q in enumerate(quads)]).astype(np.int32)
+    uv = np.concatenate([q.uv for q in quads])
+    mesh = Mesh("m", v, f, uv, ["A", "B"], np.array([0, 0, 1, 1, 0, 0], np.int32))
+    back = quad("back", [(-1.5, 0, -1), (-1.5, 0, 1), (1.5, 0, 1), (1.5, 0, -1)])  # facing away: culled
+    cam = Camera((0, -6, 0), (0, 0, 0), fov=50)
+    textures = {"A": (np.full((256, 256), 1, np.uint8), np.array([[0, 0, 0], [255, 0, 0]], np.uint8))}
+    textures["B"] = (np.full((256, 256), 1, np.uint8), np.array([[0, 0, 0], [0, 0, 255]], np.uint8))
+    fb, r, n = draw_scene(
+        Scene(meshes=[mesh, back], lights=[Light("l", np.array([0.0, -6, 0]))]),
+        cam,
+        shading,
+        textures=textures if shading == "texture_gouraud" else None,
+    )
+    rgb = fb.to_rgb().astype(int)
+    row = rgb[60]
+    drawn = np.nonzero(fb.pixels[60] != r.materials.background)[0]
+    assert n > 0 and len(drawn) > 60
+    thirds = np.array_split(drawn, 3)
+    colours = [row[t].mean(axis=0) for t in thirds]
+    assert np.allclose(colours[0], colours[2], atol=8), "the outer quads share material A"
+    assert np.abs(colours[1] - colours[0]).max() > 20, "the middle quad has material B"

@@ -80,3 +80,9 @@ def test_cone_factor_edges(cos_hot, cos_fall):
     assert vertex_kernels.cone_factor(0.2, cos_hot, cos_fall) == 0.0
     if cos_hot > cos_fall:
         assert 0.0 < vertex_kernels.cone_factor(0.7, cos_hot, cos_fall) < 1.0
+
+
+def test_front_faces_refuses_a_triangle_list_of_another_length():
+    planes = np.zeros((4, 4))
+    with pytest.raises(ValueError, match="one plane per triangle"):
+        vertex_kernels.front_faces(planes, np.zeros(3), np.zeros((3, 3), np.int64))

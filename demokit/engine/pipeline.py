@@ -80,7 +80,7 @@ class PreparedMesh:
             split.source,
             verts,
             split.normals,
-            split.faces,
+            split.faces.astype(np.int64),
             lighting.Surface.of(verts, split.normals),
             lighting.Surface.of(centroids, fn),
             face_planes(verts0, faces0, fn),
@@ -161,7 +161,7 @@ def draw_object(
         return 0
     inv = pose.inverse()
     eye = inv.apply(view.camera.position[None, :])[0]
-    front, visible = vertex_kernels.front_faces(mesh.planes, eye, mesh.groups[0].tris)
+    front, visible = vertex_kernels.front_faces(mesh.planes, eye, mesh.faces)
     if not len(front):
         return 0
     mode = "gouraud" if shading in UV_MODES and (mesh.uv is None or not materials.textured) else shading

@@ -2,7 +2,7 @@
 back-face tests and Gouraud intensities, one pass over the mesh each.
 
 In numpy this was a dozen small array operations per object and light, each a pass over
-memory and a few microseconds of dispatch: at 640×480 a third of a LUDWIG frame. The
+memory and a few microseconds of dispatch: a fifth of a 640×480 LUDWIG frame. The
 loops compute the same expressions in the same order, with the fused multiply-adds of the
 BLAS kernels that drew the reference frames (OpenBLAS on AVX-512: a matrix product sums
 ``fma(z, c, fma(y, b, x * a))``, a matrix-vector product ``fma(z, c, fma(x, a, y * b))``),
@@ -56,6 +56,8 @@ def front_faces(planes, eye, tris):
     inverse transpose), so testing the eye brought into object space is exact even for
     scaled or mirrored objects, whose screen winding flips but whose outside does not.
     """
+    if tris.shape[0] != planes.shape[0]:
+        raise ValueError("front_faces needs one plane per triangle")
     shown = np.empty(planes.shape[0], dtype=np.bool_)
     count = 0
     for f in range(planes.shape[0]):
