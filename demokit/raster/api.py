@@ -148,6 +148,14 @@ def _sample(values: np.ndarray) -> str:
     return f"{flat[:4].tolist()}{' …' if flat.size > 4 else ''} ({values.dtype})"
 
 
+def _shade_table(shade_table) -> np.ndarray:
+    """A shade table as the kernels read it: (L, 256) uint8, at least one level."""
+    table = _array(shade_table, "shade_table", np.uint8, (None, 256))
+    if table.shape[0] < 1:
+        raise ValueError("shade_table needs at least one level")
+    return table
+
+
 def _kernel_inputs(
     shading, n_verts, n_tris, color, intensity, uv, texture, shade_table, env_uv, env_map, normals, phong
 ):
@@ -160,9 +168,7 @@ def _kernel_inputs(
     tex, env, table, light, spec = _NO_TEXTURE, _NO_TEXTURE, _NO_TABLE, _NO_LIGHT, _NO_SPEC
     if shading in ("gouraud", "texture_gouraud", "phong_env", "phong"):
         _need(shading, shade_table=shade_table)
-        table = _array(shade_table, "shade_table", np.uint8, (None, 256))
-        if table.shape[0] < 1:
-            raise ValueError("shade_table needs at least one level")
+        table = _shade_table(shade_table)
     if shading in ("gouraud", "texture_gouraud"):
         _need(shading, intensity=intensity)
         given["intensity"] = _array(intensity, "intensity", np.float64, (n_verts,))[:, None]
@@ -381,9 +387,7 @@ def draw_lit_mesh(
     attr = _array(attr, "attr", np.float64, (len(xyz), width))
     if tris.dtype != np.int64 or tris.ndim != 2 or tris.shape[1] != 3:
         raise ValueError(f"tris must be (T, 3) int64 vertex indices, got {tris.dtype} {tris.shape}")
-    table = _array(shade_table, "shade_table", np.uint8, (None, 256))
-    if table.shape[0] < 1:
-        raise ValueError("shade_table needs at least one level")
+    table = _shade_table(shade_table)
     textured = width == 3
     tex = _array(texture, "texture", np.uint8, (256, 256)) if textured else _NO_TEXTURE
     mode = SHADINGS.index(shading)
