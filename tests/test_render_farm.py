@@ -3,6 +3,7 @@ even when a worker dies part-way; the demo's files (plugins included) travel to 
 
 import os
 import signal
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -64,12 +65,22 @@ def script(tmp_path):
 
 
 @pytest.fixture(scope="module")
-def cluster():
-    """Two single-threaded worker processes, restarted by their nannies when killed."""
+def workers_dir(tmp_path_factory):
+    return tmp_path_factory.mktemp("workers")
+
+
+@pytest.fixture(scope="module")
+def cluster(workers_dir):
+    """Two single-threaded worker processes, restarted by their nannies when killed, with
+    their Dask directories in a folder of their own."""
     import logging
 
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, dashboard_address=":0", silence_logs=logging.CRITICAL
+        n_workers=2,
+        threads_per_worker=1,
+        dashboard_address=":0",
+        silence_logs=logging.CRITICAL,
+        local_directory=workers_dir,
     ) as c:
         yield c
 
@@ -119,7 +130,7 @@ class KillsAWorker:
         pass
 
 
-def test_a_worker_killed_mid_render_still_gives_every_frame(script, tmp_path, cluster):
+def test_a_worker_killed_mid_render_still_gives_every_frame(script, tmp_path, cluster, workers_dir):
     serial, farmed = tmp_path / "serial", tmp_path / "farmed"
     n = export.render(load_demo(script), serial, fps=30, progress=None)
     with distributed.Client(cluster) as client:
@@ -132,6 +143,21 @@ def test_a_worker_killed_mid_render_still_gives_every_frame(script, tmp_path, cl
     with pytest.raises(ProcessLookupError):
         os.kill(pids[0], 0)
     assert frame_bytes(farmed) == frame_bytes(serial)
+    assert_only_live_workers_hold_a_copy_of_the_demo(cluster, workers_dir)
+
+
+def assert_only_live_workers_hold_a_copy_of_the_demo(cluster, workers_dir):
+    """A worker unpacks the demo inside its Dask directory, so a killed worker's copy goes
+    when its nanny starts the next worker, instead of piling up in the temp folder."""
+    from demokit.farm import worker
+
+    with distributed.Client(cluster) as client:
+        client.wait_for_workers(2, timeout=60)
+        live = client.run(lambda dask_worker: (dask_worker.local_directory, list(worker._unpacked)))
+    for local, unpacked in live.values():
+        assert all(Path(local) in Path(u).parents for u in unpacked)
+    copies = {p for p in workers_dir.rglob("demokit-farm-*") if p.is_dir()}
+    assert copies and all(any(Path(local) in c.parents for local, _ in live.values()) for c in copies)
 
 
 def test_jobs_starts_a_local_cluster_from_the_command_line(script, tmp_path, capsys):

@@ -44,11 +44,26 @@ def _runner(archive: bytes, digest: str, size: tuple[int, int]) -> Runner:
         for _, folder in _opened.values():
             folder.cleanup()
         _opened.clear()
-        folder = tempfile.TemporaryDirectory(prefix="demokit-farm-")
+        folder = tempfile.TemporaryDirectory(prefix="demokit-farm-", dir=_scratch(), ignore_cleanup_errors=True)
         script = open_archive(archive, Path(folder.name))  # checked as `demokit pack` does
         _unpacked[:] = [script.parent]
         _opened[key] = (Runner(at_size(load_demo(script), size)), folder)
     return _opened[key][0]
+
+
+def _scratch() -> str | None:
+    """The Dask worker's own directory (None outside a worker: the system temp folder).
+
+    Dask removes it when the worker closes, and a worker that was killed has it removed
+    by the next worker that starts on the machine; a folder of our own in the system temp
+    folder would be left behind by every killed worker, a full copy of the demo each time.
+    """
+    from distributed import get_worker
+
+    try:
+        return get_worker().local_directory
+    except ValueError:
+        return None
 
 
 def render_chunk(
