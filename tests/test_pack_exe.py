@@ -55,13 +55,13 @@ def test_the_executable_renders_what_demokit_render_does(tmp_path, capsys):
             assert (run_dir / f"frames-{attempt}" / ref.name).read_bytes() == ref.read_bytes(), (attempt, ref.name)
 
 
-def test_the_frozen_entry_plays_fullscreen_by_default_and_passes_render_options():
+def test_the_frozen_entry_plays_fullscreen_to_the_end_by_default_and_passes_render_options():
     from demokit.pack.app import command, parser
 
     zip_path = Path("/bundle/demo.zip")
-    assert command(parser("x").parse_args([]), zip_path) == ["play", str(zip_path)]
+    assert command(parser("x").parse_args([]), zip_path) == ["play", str(zip_path), "--exit-at-end"]
     assert command(parser("x").parse_args(["--window", "--start", "8:0"]), zip_path) == [
-        "play", str(zip_path), "--window", "--start", "8:0"
+        "play", str(zip_path), "--exit-at-end", "--window", "--start", "8:0"
     ]  # fmt: skip
     assert command(parser("x").parse_args(["--render", "out.mp4", "--end", "4b", "--fps", "30"]), zip_path) == [
         "render", str(zip_path), "-o", "out.mp4", "--fps", "30", "--end", "4b"

@@ -143,6 +143,33 @@ def test_the_end_holds_the_last_frame(script):
     assert player.paused and player.t == pytest.approx(8.0 - 0.1) and lines[-1].startswith("end")
 
 
+def test_exit_at_end_quits_once_the_last_frame_is_drawn(script):
+    player, lines = headless(script, fps=10, start=7.7, exit_at_end=True)
+    going = []
+    while len(going) < 10 and (not going or going[-1]):
+        player.clock.tick()
+        going.append(player.step())
+    assert going == [True, True, False]
+    assert player.t == pytest.approx(8.0 - 0.1) and lines[-1].startswith("end")
+
+
+def test_play_exit_at_end_returns_by_itself(script):
+    proc = subprocess.run(
+        [sys.executable, "-m", "demokit", "play", str(script), "--window", "--start", "7.5", "--exit-at-end"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines()[-1].startswith("end t=")
+
+
+def test_exit_at_end_is_not_for_a_rocket_session(script):
+    from demokit.cli import main
+
+    assert main(["play", str(script), "--exit-at-end", "--rocket"]) == 2
+
+
 def test_tab_shows_time_bar_beat_and_active_clips(script):
     player, _ = headless(script, start=2.25)
     player.step(["tab"])

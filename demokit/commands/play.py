@@ -11,6 +11,7 @@ examples:
   demokit play demo.yaml --window --scale 3
   demokit play demo.yaml --start 8:0
   demokit play demo.yaml --start drop      (a marker's name)
+  demokit play demo.yaml --exit-at-end     (quit at the end instead of holding the last frame)
   demokit play demo.yaml --rocket   (live keys from the GNU Rocket editor on localhost:1338)
 """
 
@@ -23,6 +24,7 @@ from typing import TYPE_CHECKING
 from demokit import scriptargs
 from demokit.commands._options import add_threads, scale_factor
 from demokit.commands.render import _size
+from demokit.errors import UsageError
 from demokit.script import at_size
 
 if TYPE_CHECKING:
@@ -42,6 +44,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--start", help="start time: script notation (12.5, 16b, 4:0, 128r) or a marker's name")
     parser.add_argument(
+        "--exit-at-end",
+        action="store_true",
+        help="quit when the demo has played to its end (default: hold the last frame until Esc)",
+    )
+    parser.add_argument(
         "--rocket",
         nargs="?",
         const="localhost:1338",
@@ -55,6 +62,8 @@ def run(args: argparse.Namespace) -> int:
     from demokit.player.display import NoDisplayError
     from demokit.script import load_demo
 
+    if args.exit_at_end and args.rocket is not None:
+        raise UsageError("--exit-at-end: not with --rocket (the editor decides where the time goes)")
     demo = at_size(scriptargs.load(args), args.size)
     session = _rocket_session(args.rocket)
     if session is not None:
@@ -70,6 +79,7 @@ def run(args: argparse.Namespace) -> int:
             start=start,
             load=lambda path: _bound(session, at_size(load_demo(path, assets=args.assets), args.size)),
             sync=session,
+            exit_at_end=args.exit_at_end,
         )
     except NoDisplayError as e:
         command = " ".join(["demokit render"] + ([str(args.script)] if args.script else []) + ["-o demo.mp4"])
@@ -81,7 +91,6 @@ def _rocket_session(address: str | None) -> Session | None:
     """The live session for ``--rocket [HOST:PORT]`` (None without the option)."""
     if address is None:
         return None
-    from demokit.errors import UsageError
     from demokit.sync.client import Client, parse_address
     from demokit.sync.session import Session
 

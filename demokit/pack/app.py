@@ -1,5 +1,7 @@
 """The program inside a packed executable: play (or render) the demo frozen beside it.
 
+Playing, it quits when the demo ends, as a released demo does (``play --exit-at-end``).
+
 PyInstaller runs this file as the executable's main script. It starts the demo exactly
 as ``demokit play`` / ``demokit render`` do (through :func:`demokit.cli.main`, so the
 player's start-up, kernel preparation and error lines are the ones users know), with the
@@ -23,7 +25,9 @@ def bundle_dir() -> Path:
 
 
 def parser(name: str) -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog=name, description=f"{name}: a demo made with demokit. Esc quits.")
+    p = argparse.ArgumentParser(
+        prog=name, description=f"{name}: a demo made with demokit. It quits at its end; Esc quits sooner."
+    )
     p.add_argument("--window", action="store_true", help="play in a window instead of fullscreen")
     p.add_argument("--render", metavar="OUT", help="render to OUT (.mp4/.mkv/.webm, or a folder of PNG frames)")
     p.add_argument("--fps", help="frames per second when rendering (default 60)")
@@ -41,7 +45,7 @@ def command(args: argparse.Namespace, archive: Path) -> list[str]:
             if getattr(args, option) is not None:
                 argv += [f"--{option}", getattr(args, option)]
         return argv
-    argv = ["play", str(archive)] + (["--window"] if args.window else [])
+    argv = ["play", str(archive), "--exit-at-end"] + (["--window"] if args.window else [])
     return argv + (["--start", args.start] if args.start else [])
 
 

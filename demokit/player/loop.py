@@ -129,7 +129,9 @@ class Player:
     it already (to prepare its kernels first). ``load(path)`` loads the script again on a reload
     (``load_demo`` by default; the command passes its ``--assets``). ``clock_for(demo, t)``
     makes the clock (music by default); ``frame_step`` is what ``,`` and ``.`` move; ``watch_interval`` 0 checks the
-    files every step; ``log`` gets one line per key action.
+    files every step; ``log`` gets one line per key action. At the end the player holds the
+    last frame (for scrubbing back), or with ``exit_at_end`` quits after drawing it, as a
+    released demo does.
     """
 
     def __init__(
@@ -146,8 +148,11 @@ class Player:
         log: Callable[[str], None] = print,
         now: Callable[[], float] = time.monotonic,
         sync=None,
+        exit_at_end: bool = False,
     ) -> None:
         self.version = Version.of(demo, runner)
+        self.exit_at_end = exit_at_end
+        self._ended = False
         self.fallback: Version | None = None  # the version a reload replaced, until that reload fails
         #: A live sync session (demokit.sync.session.Session), updated at the start of each step.
         self.sync = sync
@@ -205,7 +210,7 @@ class Player:
                 return False
         self.t = self._current_time()
         self._draw()
-        return True
+        return not (self._ended and self.exit_at_end)
 
     def _current_time(self) -> float:
         t = self.clock.time()
@@ -215,6 +220,7 @@ class Player:
             t = self.clock.seek(max(0.0, self.demo.duration - self.frame_step))
             self.clock.pause()
             self._say("end", t)
+            self._ended = True
         return t
 
     def _draw(self) -> None:
@@ -383,8 +389,10 @@ def play(
     start: float = 0.0,
     load: Callable[[Path], Demo] = load_demo,
     sync=None,
+    exit_at_end: bool = False,
 ) -> int:
-    """Play ``demo`` in a window until Esc (raises NoDisplayError without a screen)."""
+    """Play ``demo`` in a window until Esc, or until its end with ``exit_at_end`` (raises
+    NoDisplayError without a screen)."""
     from demokit.player.display import Display
     from demokit.sync.framelog import FrameLog
 
@@ -395,7 +403,9 @@ def play(
     display = Display(demo.width, demo.height, demo.pixel_aspect, fullscreen=fullscreen, scale=scale, title=demo.title)
     try:
         prepare(runner, display, log)
-        player = Player(demo, display=display, runner=runner, start=start, load=load, log=log, sync=sync)
+        player = Player(
+            demo, display=display, runner=runner, start=start, load=load, log=log, sync=sync, exit_at_end=exit_at_end
+        )
         frames = FrameLog.from_environment()
         player.log(
             f"start t={player.t!r} screen={display.size[0]}x{display.size[1]} "
