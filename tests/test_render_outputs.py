@@ -126,9 +126,21 @@ def test_a_render_that_fails_part_way_keeps_the_earlier_frames(script, tmp_path)
 
 
 def _start_render(script: Path, out: Path, *extra: str) -> subprocess.Popen:
+    """A render started as a terminal's foreground job: with SIGINT (Ctrl+C) at its default.
+
+    Were pytest itself started in the background by a script (``pytest &`` in a
+    non-interactive shell), it and every child would inherit SIGINT ignored, as POSIX has
+    it for background jobs, and the render would rightly ignore the SIGINT sent below.
+    """
     env = dict(os.environ, PYTHONPATH=str(Path(__file__).resolve().parents[1]))
     cmd = [sys.executable, "-m", "demokit", "render", str(script), "-o", str(out), "--size", "640x400", *extra]
-    return subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    return subprocess.Popen(
+        cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, preexec_fn=_default_interrupt
+    )
+
+
+def _default_interrupt() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def _wait_for_temporary(folder: Path, proc: subprocess.Popen, timeout: float = 90.0) -> None:
