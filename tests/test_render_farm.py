@@ -218,3 +218,21 @@ def test_chunks_cover_every_frame_once_in_order():
     assert chunks.chunk_ranges(0, 30) == []
     with pytest.raises(ValueError):
         chunks.chunk_ranges(10, 0)
+
+
+def test_a_frame_travels_compressed_and_comes_back_exactly():
+    from demokit.farm import wire
+
+    rng = np.random.default_rng(7)
+    flat = np.full((1080, 1920), 17, dtype=np.uint8)
+    flat[400:700, 600:1300] = rng.integers(0, 256, (300, 700), dtype=np.uint8)
+    noise = rng.integers(0, 256, (30, 48), dtype=np.uint8)
+    for frame in (flat, noise, np.zeros((0, 5), np.uint8)):
+        data = wire.pack(frame)
+        back = wire.unpack(data, frame.shape)
+        assert back.dtype == np.uint8 and np.array_equal(back, frame) and back.flags.writeable
+    assert len(wire.pack(flat)) < flat.size // 8  # a mostly flat 1080p frame: far smaller than 2 MB
+    with pytest.raises(ValueError, match="expected 48x31"):
+        wire.unpack(wire.pack(noise), (31, 48))
+    with pytest.raises(ValueError, match="not LZ4 data"):
+        wire.unpack(b"\x00\x00\x10\x00garbage", (30, 48))

@@ -64,6 +64,6 @@ def farmed_frames(
                     folder = str(Path(demo.path).parent)
                     raise InputErrors([InputError(line.replace(DEMO_FOLDER, folder)) for line in chunk.errors])
                 submit_next()
-                yield from chunk.frames
+                yield from chunk.unpacked()
         finally:
             client.cancel(list(pending))

@@ -10,6 +10,7 @@ import numpy as np
 
 from demokit.errors import InputError, InputErrors
 from demokit.export import drawn_frames
+from demokit.farm import wire
 from demokit.pack import open_archive
 from demokit.runner import Runner
 from demokit.script import at_size, load_demo
@@ -27,15 +28,21 @@ DEMO_FOLDER = "\x00demo-folder"
 
 @dataclass
 class Chunk:
-    """Frames ``first ..`` as (pixels, palette) pairs, or the input errors that stopped them.
+    """Frames ``first ..`` of ``shape`` as (packed pixels, palette) pairs (:mod:`.wire`),
+    or the input errors that stopped them.
 
     Errors travel as lines, not exceptions: they are the user's mistake, the same on every
     worker, so Dask must not retry them, and they must print as they would locally.
     """
 
     first: int
-    frames: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+    shape: tuple[int, int]
+    frames: list[tuple[bytes, np.ndarray]] = field(default_factory=list)
     errors: list[str] = field(default_factory=list)
+
+    def unpacked(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The frames as (pixels, palette), as the serial render draws them."""
+        return [(wire.unpack(data, self.shape), palette) for data, palette in self.frames]
 
 
 def _runner(archive: bytes, digest: str, size: tuple[int, int]) -> Runner:
@@ -70,10 +77,10 @@ def render_chunk(
     archive: bytes, digest: str, size: tuple[int, int], fps: float, start: float, first: int, count: int
 ) -> Chunk:
     """Draw frames ``first .. first + count - 1`` of a render from ``start`` at ``fps``, at ``size``."""
-    chunk = Chunk(first)
+    chunk = Chunk(first, (size[1], size[0]))
     try:
         frames = drawn_frames(_runner(archive, digest, size), fps, start, first, count)
-        chunk.frames = [(pixels.copy(), palette.copy()) for pixels, palette in frames]
+        chunk.frames = [(wire.pack(pixels), palette.copy()) for pixels, palette in frames]
     except InputErrors as e:
         chunk.errors = _lines(e.errors)
     except InputError as e:
