@@ -148,27 +148,67 @@ def test_tall_frames_get_more_bands_a_multiple_of_the_threads():
     assert bands.count(2160, 3) == 12 and bands.count(0, 3) == 6
 
 
-def test_pool_draws_every_band_exactly_once_and_sums():
-    seen, lock = [], threading.Lock()
+def claiming(bounds, on_band=None):
+    """A draw as the kernels do it: claim bands from a shared counter until none is left."""
+    lock, claim = threading.Lock(), [0]
 
-    def draw(rows):
+    def draw():
+        drawn = 0
+        while True:
+            with lock:
+                k, claim[0] = claim[0], claim[0] + 1
+            if k >= len(bounds) - 1:
+                return drawn
+            rows = (bounds[k], bounds[k + 1])
+            if on_band is not None:
+                on_band(rows)
+            drawn += rows[1] - rows[0]
+
+    return draw
+
+
+def test_pool_runs_the_draw_on_each_thread_once_and_sums():
+    seen, threads_seen, lock = [], set(), threading.Lock()
+
+    def note(rows):
         with lock:
             seen.append(rows)
-        return rows[1] - rows[0]
+            threads_seen.add(threading.get_ident())
 
     bounds = list(range(0, 100, 7)) + [100]
-    assert bands.run(draw, bounds, 3) == 100
+    assert bands.run(claiming(bounds, note), 3) == 100
     assert sorted(seen) == list(zip(bounds[:-1], bounds[1:], strict=True))
+    assert 1 <= len(threads_seen) <= 3
 
 
 def test_pool_reraises_a_band_error():
-    def draw(rows):
+    def fail(rows):
         if rows[0] == 10:
             raise RuntimeError("band 10 failed")
-        return 1
 
     with pytest.raises(RuntimeError, match="band 10 failed"):
-        bands.run(draw, [0, 10, 20, 30], 2)
+        bands.run(claiming([0, 10, 20, 30], fail), 2)
+
+
+def test_the_kernels_band_counter_loses_no_claim_between_threads():
+    """fetch_add is one atomic step: four threads bumping one slot 200,000 times each."""
+    import numba
+
+    from demokit.raster.atomic import fetch_add
+
+    @numba.njit(nogil=True)
+    def bump(counter, n):
+        for _ in range(n):
+            fetch_add(counter, 0, 1)
+
+    counter = np.zeros(1, dtype=np.int64)
+    bump(counter, 1)
+    workers = [threading.Thread(target=bump, args=(counter, 200_000)) for _ in range(4)]
+    for w in workers:
+        w.start()
+    for w in workers:
+        w.join()
+    assert counter[0] == 1 + 4 * 200_000
 
 
 def test_thread_count_from_environment(monkeypatch):
@@ -282,14 +322,14 @@ def test_pool_works_after_its_helpers_went_to_sleep():
     for _ in range(3):
         joined = threading.Event()
 
-        def draw(rows, joined=joined):
-            if threading.current_thread() is threading.main_thread() and rows[0] == 0:
-                assert joined.wait(10), "no helper took a band"  # the caller holds band 0 until one does
+        def draw(joined=joined):
+            if threading.current_thread() is threading.main_thread():
+                assert joined.wait(10), "no helper joined"  # the caller holds on until one does
             else:
                 joined.set()
-            return rows[1] - rows[0]
+            return 5
 
-        assert pool.run(draw, list(range(0, 41, 5)), 3) == 40
+        assert pool.run(draw, 3) in (10, 15)
         time.sleep(3 * bands.SPIN_SECONDS)  # every helper past its busy wait, asleep
 
 
@@ -300,7 +340,7 @@ def test_pool_without_busy_waits(monkeypatch):
     monkeypatch.setattr(spin, "ticks_for", lambda seconds: 0)
     pool = bands.BandPool()
     for _ in range(5):
-        assert pool.run(lambda rows: rows[1] - rows[0], [0, 3, 9, 10, 30], 2) == 30
+        assert pool.run(claiming([0, 3, 9, 10, 30]), 2) == 30
 
 
 def test_wait_change_sees_another_threads_store_and_times_out_otherwise():
@@ -319,7 +359,7 @@ def test_wait_change_sees_another_threads_store_and_times_out_otherwise():
 
 def test_rest_sends_the_helpers_to_sleep_and_the_next_batch_wakes_them():
     pool = bands.BandPool()
-    assert pool.run(lambda rows: rows[1] - rows[0], [0, 5, 10, 15, 20], 2) == 20
+    assert pool.run(claiming([0, 5, 10, 15, 20]), 2) == 20
     pool.rest()
     for _ in range(200):  # the helper leaves its busy wait and sleeps
         with pool._lock:
@@ -327,7 +367,7 @@ def test_rest_sends_the_helpers_to_sleep_and_the_next_batch_wakes_them():
                 break
         threading.Event().wait(0.005)
     assert pool._sleepers == 1
-    assert pool.run(lambda rows: rows[1] - rows[0], [0, 5, 10, 15, 20], 2) == 20
+    assert pool.run(claiming([0, 5, 10, 15, 20]), 2) == 20
 
 
 def test_local_workers_share_the_cores_unless_a_count_is_asked_for(monkeypatch):

@@ -1,15 +1,18 @@
 """One batch on several threads: horizontal screen bands, claimed one at a time.
 
-A band is the serial kernel restricted to a range of rows (``rows`` argument): it draws
-every triangle reaching those rows, in the input order, and computes each row's span and
-attributes from the row number alone, so the pixels and the z-test order are those of one
-call over all rows, whatever the bands. The kernels release the GIL (``nogil``), so
-Python threads draw bands at the same time.
+A band is the serial kernel restricted to a range of rows: it draws every triangle
+reaching those rows, in the input order, and computes each row's span and attributes from
+the row number alone, so the pixels and the z-test order are those of one call over all
+rows, whatever the bands. The kernels release the GIL (``nogil``), so Python threads draw
+bands at the same time.
 
-The calling thread draws bands too, and helpers only take bands nobody has started: on a
-machine busy with other work, a helper that is not scheduled in time costs nothing (the
-caller draws its bands), where a fixed split would wait for it. Bands are claimed from a
-counter under a lock; the caller returns when every claimed band is finished.
+Each thread of a batch calls the kernel once, and the kernel claims bands from a shared
+counter with an atomic add until none is left (``kernel.raster_bands``), so a thread goes
+back to Python, and to the GIL, once per batch rather than once per band. The calling
+thread draws bands too, and helpers only take bands nobody has started: on a machine busy
+with other work, a helper that is not scheduled in time costs nothing (the caller draws
+its bands), where a fixed split would wait for it. The caller returns when every thread
+that joined is finished.
 
 Handing a batch over and waiting for the last band are busy waits of at most
 ``SPIN_SECONDS`` outside the GIL (:mod:`.spin`): waking a sleeping thread costs tens of
@@ -22,7 +25,7 @@ from __future__ import annotations
 
 import os
 import threading
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 
 from demokit.raster import spin
 from demokit.raster.threads import LIMIT
@@ -49,14 +52,12 @@ SPIN_SECONDS = 0.002
 
 
 class _Job:
-    """One batch's bands, who has claimed and finished which, and the helpers seated in it."""
+    """One batch: the draw every thread runs once, the helpers seated in it, their results."""
 
-    def __init__(self, draw: Callable[[tuple[int, int]], int], bounds: Sequence[int], seats: int) -> None:
+    def __init__(self, draw: Callable[[], int], seats: int) -> None:
         self.draw = draw
-        self.bounds = bounds
         self.seats = seats
         self.seated: list[int] = []
-        self.next = 0
         self.running = 0
         self.total = 0
         self.error: BaseException | None = None
@@ -72,29 +73,26 @@ class _Job:
             return True
 
     def work(self) -> None:
-        """Draw unclaimed bands until there are none left."""
-        while True:
-            with self.lock:
-                k = self.next
-                if k >= len(self.bounds) - 1 or self.error is not None:
-                    return
-                self.next += 1
-                self.running += 1
-            error: BaseException | None = None
-            try:
-                n = self.draw((self.bounds[k], self.bounds[k + 1]))
-            except BaseException as e:  # handed to the caller, which re-raises it
-                n, error = 0, e
-            with self.lock:
-                self.total += n
-                self.running -= 1
-                if error is not None and self.error is None:
-                    self.error = error
-                if self.running == 0:
-                    self.idle.notify_all()
+        """Run the draw on this thread: it draws bands until none is left unclaimed."""
+        with self.lock:
+            if self.error is not None:
+                return
+            self.running += 1
+        error: BaseException | None = None
+        try:
+            n = self.draw()
+        except BaseException as e:  # handed to the caller, which re-raises it
+            n, error = 0, e
+        with self.lock:
+            self.total += n
+            self.running -= 1
+            if error is not None and self.error is None:
+                self.error = error
+            if self.running == 0:
+                self.idle.notify_all()
 
     def result(self) -> int:
-        """The pixels written by every band, once all are drawn (re-raises a band's error)."""
+        """The pixels written by every thread, once all are done (re-raises a draw's error)."""
         with self.lock:
             while self.running:
                 self.idle.wait()
@@ -152,10 +150,10 @@ class BandPool:
             threading.Thread(target=self._helper, args=(h,), name=f"demokit-raster-{h + 1}", daemon=True).start()
             self._helpers += 1
 
-    def run(self, draw: Callable[[tuple[int, int]], int], bounds: Sequence[int], threads: int) -> int:
-        """``draw`` each band ``bounds[k]..bounds[k + 1]`` on up to ``threads`` threads; total drawn."""
+    def run(self, draw: Callable[[], int], threads: int) -> int:
+        """Run ``draw`` once on each of up to ``threads`` threads (the caller first); their total."""
         self._start_helpers(threads - 1)
-        job = _Job(draw, bounds, threads - 1)
+        job = _Job(draw, threads - 1)
         with self._lock:
             self._job = job
             self._posted[0] += 1
@@ -183,9 +181,9 @@ def _after_fork() -> None:
 os.register_at_fork(after_in_child=_after_fork)
 
 
-def run(draw: Callable[[tuple[int, int]], int], bounds: Sequence[int], threads: int) -> int:
+def run(draw: Callable[[], int], threads: int) -> int:
     """:meth:`BandPool.run` on the process's pool."""
-    return _pool.run(draw, bounds, threads)
+    return _pool.run(draw, threads)
 
 
 def rest() -> None:

@@ -20,32 +20,9 @@ from numba.core import cgutils, types
 from numba.extending import intrinsic
 
 from demokit.jit import kernel
-from demokit.raster.prefetch import element_pointer
+from demokit.raster.atomic import load_acquire, store_release
 
 _X86 = platform.machine().lower() in ("x86_64", "amd64", "i386", "i686")
-
-
-@intrinsic
-def _load_acquire(typingctx, arr, i):
-    """``arr[i]`` of an int64 array, read with an acquiring atomic load (never hoisted out of a loop)."""
-    sig = types.int64(arr, i)
-
-    def codegen(context, builder, signature, args):
-        return builder.load_atomic(element_pointer(context, builder, signature, args), "acquire", 8)
-
-    return sig, codegen
-
-
-@intrinsic
-def _store_release(typingctx, arr, i, value):
-    """``arr[i] = value`` for an int64 array, as a releasing atomic store."""
-    sig = types.void(arr, i, value)
-
-    def codegen(context, builder, signature, args):
-        builder.store_atomic(args[2], element_pointer(context, builder, signature, args), "release", 8)
-        return context.get_dummy_value()
-
-    return sig, codegen
 
 
 @intrinsic
@@ -89,7 +66,7 @@ def wait_change(flags, i, old, limit) -> int:
     passed; the last value read."""
     start = _ticks()
     while True:
-        value = _load_acquire(flags, i)
+        value = load_acquire(flags, i)
         if value != old or _ticks() - start > limit:
             return value
         _relax()
@@ -99,7 +76,7 @@ def wait_change(flags, i, old, limit) -> int:
 def park(mark, j, value, flags, i, old, limit) -> int:
     """``mark[j] = value``, then :func:`wait_change` on ``flags[i]``. The store happens after
     the GIL is released: a thread waiting for the mark can take the GIL at once."""
-    _store_release(mark, j, value)
+    store_release(mark, j, value)
     return wait_change(flags, i, old, limit)
 
 
