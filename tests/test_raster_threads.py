@@ -10,8 +10,8 @@ from test_effects_3d import CASES, DEMOS, GOLDEN, digest, draw_effect
 
 from demokit.bench import raster as bench
 from demokit.framebuffer import Framebuffer
-from demokit.raster import SHADINGS, PhongLight, api, bands, draw_triangles, threads
-from demokit.raster.api import _bounds, _rows_spanned
+from demokit.raster import SHADINGS, PhongLight, api, balance, bands, draw_triangles, kernel, threads
+from demokit.raster.api import _rows_spanned
 
 COUNTS = (2, 3, 7)
 
@@ -138,8 +138,57 @@ def test_bands_cover_the_spanned_rows_once():
     assert _rows_spanned(np.array([[0.0, -5.0], [0.0, 20.0]]), 48) == (0, 21)
     assert _rows_spanned(np.array([[0.0, -5.0], [0.0, 90.0]]), 48) == (0, 48)
     assert _rows_spanned(np.full((2, 2), np.nan), 48) == (0, 0)
-    assert _bounds(0, 21, 3) == [0, 7, 14, 21]
-    assert _bounds(5, 6, 3) == [5, 5, 6, 6]
+
+
+def test_bands_share_the_estimated_work_not_the_rows():
+    no = np.zeros((0, 3), dtype=np.int64)
+    assert balance.cuts(np.zeros((0, 2)), no, 0, 21, 3, 64, False).tolist() == [0, 7, 14, 21]  # nothing: equal
+    assert balance.cuts(np.zeros((0, 2)), no, 5, 6, 3, 64, False).tolist() == [5, 5, 6, 6]
+    assert balance.cuts(np.zeros((0, 2)), no, 5, 6, 3, 64, True).tolist() == [5, 6, 6, 6]  # one row to clear
+    # 40 small triangles in rows 10..30 and one in rows 300..310 of 480: the work is at the top.
+    xy = np.array([[x, y] for k in range(40) for x, y in ((k, 10.0 + k / 2), (k + 3, 12.0 + k / 2), (k, 14.0 + k / 2))])
+    xy = np.vstack([xy, [[0.0, 300.0], [9.0, 305.0], [0.0, 310.0]], [[np.nan, 5.0], [1.0, 470.0], [2.0, 470.0]]])
+    tris = np.arange(len(xy), dtype=np.int64).reshape(-1, 3)
+    cuts = balance.cuts(xy, tris, 0, 480, 4, 640, False)
+    assert cuts[0] == 0 and cuts[-1] == 480 and np.all(np.diff(cuts) >= 0)
+    assert 10 < cuts[1] < cuts[2] < cuts[3] <= 311  # a NaN vertex's triangle costs nothing
+    cleared = balance.cuts(xy, tris, 0, 480, 4, 640, True)  # clearing costs every row something
+    assert cleared[3] > cuts[3] and cleared[2] >= cuts[2]
+
+
+@pytest.mark.parametrize("shading", ["texture_gouraud", "phong", "flat"])
+def test_any_cut_into_bands_draws_the_same_frame(shading, use_threads):
+    """The kernel on its own, told arbitrary bands (empty ones, repeats, one row each),
+    on one thread and on three: the one-band frame every time."""
+    sc = bench.scene(96, 64)
+    kw = sc.kwargs(shading)
+    fb = Framebuffer(96, 64)
+    captured = {}
+
+    def capture(fb_, xy, inv_z, tris, b, ztest, zwrite, cull, span):
+        captured["args"] = (xy, inv_z, tris, b.colors, b.attr, b.tex, b.env, b.table, b.light, b.spec, bool(cull), span)
+        captured["kernel"] = kernel.compiled(b.mode, b.textured, bool(ztest), bool(zwrite))
+        return 0
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(api, "_raster", capture)
+        from demokit.raster import draw_mesh
+
+        draw_mesh(fb, sc.xyz, sc.tris, shading, sc.proj, **kw)
+    draw = captured["kernel"]
+
+    def run(cuts, n):
+        pixels, zbuf = np.zeros((64, 96), np.uint8), np.full((64, 96), 7.0, np.float32)
+        claim = np.zeros(1, dtype=np.int64)
+        cuts = np.array(cuts, dtype=np.int64)
+        count = bands.run(lambda: int(draw(pixels, zbuf, *captured["args"], cuts, claim, (5, True))), n)
+        return pixels.tobytes(), zbuf.tobytes(), count
+
+    one = run([0, 64], 1)
+    rng = np.random.default_rng(3)
+    for cuts in ([0, 0, 1, 1, 2, 33, 33, 64, 64], list(range(65)), [0, *sorted(rng.integers(0, 65, 9)), 64]):
+        for n in (1, 3):
+            assert run(cuts, n) == one, (cuts, n)
 
 
 def test_tall_frames_get_more_bands_a_multiple_of_the_threads():

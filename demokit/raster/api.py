@@ -15,7 +15,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from demokit.raster import bands, clip, kernel, threads
+from demokit.raster import balance, bands, clip, kernel, threads
 from demokit.raster.kernel import SPEC_STEPS
 
 SHADINGS = ("flat", "gouraud", "texture_affine", "texture_persp", "texture_gouraud", "envmap", "phong_env", "phong")
@@ -241,11 +241,6 @@ def _rows_spanned(xy: np.ndarray, height: int) -> tuple[int, int]:
     return lo, min(max(math.ceil(bottom) + 1, lo), height)
 
 
-def _bounds(lo: int, hi: int, n: int) -> list[int]:
-    """Bounds of ``n`` bands of equal height (to the nearest row) over rows ``lo..hi``."""
-    return [lo + ((hi - lo) * k * 2 + n) // (2 * n) for k in range(n + 1)]
-
-
 def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> int:
     if not (isinstance(span, (int, np.integer)) and 1 <= span <= MAX_SPAN):
         raise ValueError(f"span must be a whole number of pixels from 1 to {MAX_SPAN}, got {span!r}")
@@ -269,7 +264,8 @@ def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> 
     draw = kernel.compiled(b.mode, b.textured, bool(ztest), bool(zwrite))
     height, width = pixels.shape
     n = threads.now()
-    # Bands split the rows the geometry spans, or every row while a clear is pending.
+    # Bands split the rows the geometry spans, or every row while a clear is pending, into
+    # parts of about equal work (balance.py).
     pending = clear[0] >= 0 or clear[1]
     if pending:
         fb.cleared()  # every row below is cleared by the band drawing it
@@ -277,7 +273,7 @@ def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> 
     claim = np.zeros(1, dtype=np.int64)  # the next band's number, shared by the threads
     if n == 1 or (len(tris) < MIN_TRIANGLES_THREADED and (hi - lo) * width < MIN_AREA_THREADED):
         return int(draw(*args, np.array([lo, hi], dtype=np.int64), claim, clear))
-    cuts = np.array(_bounds(lo, hi, bands.count(hi - lo, n)), dtype=np.int64)
+    cuts = balance.cuts(xy, tris, lo, hi, bands.count(hi - lo, n), width, pending)
     return bands.run(lambda: int(draw(*args, cuts, claim, clear)), n)
 
 
