@@ -7,8 +7,8 @@ and 0.28 ms). What a band costs is its rows of triangles (each row of each trian
 set up and walked, then its pixels drawn), a set-up per triangle, and clearing its rows
 when a clear is pending. :func:`cuts` estimates that per row from the projected vertices
 (a triangle's pixels per row from its area and height) over about :data:`SAMPLE` of the
-triangles, and cuts where the running sum crosses each share. Which rows a band holds never changes a
-pixel (see :mod:`.bands`), so the estimate only moves time.
+triangles, and cuts where the running sum crosses each share. Which rows a band holds
+never changes a pixel (see :mod:`.bands`), so the estimate only moves time.
 """
 
 from __future__ import annotations

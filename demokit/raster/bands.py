@@ -6,9 +6,10 @@ the row number alone, so the pixels and the z-test order are those of one call o
 rows, whatever the bands. The kernels release the GIL (``nogil``), so Python threads draw
 bands at the same time.
 
-Each thread of a batch calls the kernel once, and the kernel claims bands from a shared
-counter with an atomic add until none is left (``kernel.raster_bands``), so a thread goes
-back to Python, and to the GIL, once per batch rather than once per band. The calling
+Each thread of a batch calls the raster kernel once, and the kernel claims bands from a
+shared counter with an atomic add until none is left (:mod:`.kernel`, :mod:`.atomic`), so
+a thread goes back to Python, and to the GIL, once per batch rather than once per band.
+Where the bands are cut: :mod:`.balance`. The calling
 thread draws bands too, and helpers only take bands nobody has started: on a machine busy
 with other work, a helper that is not scheduled in time costs nothing (the caller draws
 its bands), where a fixed split would wait for it. The caller returns when every thread
