@@ -74,11 +74,15 @@ def texture_params(texture: str = "marble", palette: str = "marble") -> dict[str
 
 @dataclass
 class RangeTexture:
-    """Indices (256, 256) uint8 within lo..hi and the colours of that range."""
+    """Indices (256, 256) uint8 within lo..hi and the colours of that range. ``ramp``: the
+    colours run along a gradient in index order (a generated texture), so an index between
+    two texels' is a colour between theirs and the texture may be filtered; a picture's
+    fitted colours are in no such order."""
 
     pixels: np.ndarray
     colours: np.ndarray
     lo: int
+    ramp: bool = False
 
     def write_palette(self, palette: np.ndarray) -> None:
         palette[self.lo : self.lo + len(self.colours)] = self.colours
@@ -114,7 +118,10 @@ def range_texture(
         return RangeTexture(idx, cols, lo)
     field = textures.generate(setting(ctx, effect, texture_key))
     return RangeTexture(
-        textures.to_indices(field, lo, hi), palettes.colours(setting(ctx, effect, palette_key), hi - lo + 1), lo
+        textures.to_indices(field, lo, hi),
+        palettes.colours(setting(ctx, effect, palette_key), hi - lo + 1),
+        lo,
+        ramp=True,
     )
 
 

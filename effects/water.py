@@ -9,7 +9,9 @@ The field is *state*, but a frame still depends only on its time: the simulation
 a fixed 60 steps per second from the clip's start, with drops placed by a hash of the step
 number. Playing forward steps on; seeking back starts again from step 0 (cheap: a step is
 one pass over the screen). Keyframing ``drops``, ``damping`` or ``size`` restarts the
-simulation whenever their value changes, so keep them constant within a clip.
+simulation whenever their value changes, so keep them constant within a clip. Frames
+much wider than 320 pixels simulate a field of about that width and enlarge it
+(:data:`DESIGN_WIDTH`).
 """
 
 from __future__ import annotations
@@ -24,6 +26,12 @@ from ._common import RangeTexture, range_texture, require_range, texture_params
 STEPS_PER_SECOND = 60
 LIGHT_LEVELS = 32
 FLAT_LEVEL = 22
+#: The frame width the effect's pixel sizes mean (drop size, ripple speed, texture scale).
+#: A frame twice as wide or more simulates the field at about this width and enlarges it
+#: smoothly: ripples then look the same at 1920×1080 or 3840×2160 as at 320×200 (in the
+#: full-size field they were a twelfth as large and crawled), the texture is filtered
+#: instead of showing 15-pixel texels, and the simulation stays cheap.
+DESIGN_WIDTH = 320
 
 
 @kernel
@@ -80,6 +88,78 @@ def _show(out, height, tex, table, scale, refraction, light):
             out[y, x] = table[level, tex[v, u]]
 
 
+def field_factor(width: int) -> int:
+    """Frame pixels per field cell across: 1 up to twice :data:`DESIGN_WIDTH`, then more."""
+    return max(1, width // DESIGN_WIDTH)
+
+
+@kernel
+def _cells(n, k, cells):
+    """Per frame pixel 0..n-1 along one axis: the field cell before it, the one after it and
+    the weight of the one after (0..1), for a field ``k`` times coarser of ``cells`` cells."""
+    c0 = np.empty(n, dtype=np.int64)
+    c1 = np.empty(n, dtype=np.int64)
+    t = np.empty(n)
+    for i in range(n):
+        f = min(max((i + 0.5) / k - 0.5, 0.0), cells - 1.0)
+        c0[i] = int(f)
+        c1[i] = min(c0[i] + 1, cells - 1)
+        t[i] = f - c0[i]
+    return c0, c1, t
+
+
+@kernel
+def _show_enlarged(out, height, k, tex, ramp, table, scale, refraction, light):
+    """:func:`_show` of a field ``k`` times smaller than ``out``: its slopes are
+    interpolated per frame pixel, ``scale`` is in texels per field cell, and the texture
+    is filtered between its four nearest texels when its indices run along a ramp."""
+    h, w = height.shape
+    dxs = np.empty((h, w))
+    dys = np.empty((h, w))
+    for y in range(h):
+        ya, yb = max(y - 1, 0), min(y + 1, h - 1)
+        for x in range(w):
+            dxs[y, x] = height[y, max(x - 1, 0)] - height[y, min(x + 1, w - 1)]
+            dys[y, x] = height[ya, x] - height[yb, x]
+    oh, ow = out.shape
+    x0s, x1s, txs = _cells(ow, k, w)
+    y0s, y1s, tys = _cells(oh, k, h)
+    # Texture coordinates in 24.8 fixed point, offset so that they stay positive (the
+    # texture wraps every 256 texels, a multiple of the offset's).
+    bias = float(1 << 20)
+    texel_bias = (bias - 0.5) * 256.0  # filtered: texel centres at .5
+    scale256 = scale * 256.0
+    columns = (np.arange(ow) + 0.5) / k
+    row_dx = np.empty(w)
+    row_dy = np.empty(w)
+    for y in range(oh):
+        y0, y1, ty = y0s[y], y1s[y], tys[y]
+        fy = (y + 0.5) / k
+        for x in range(w):  # the slopes between two field rows, once per frame row
+            row_dx[x] = dxs[y0, x] + (dxs[y1, x] - dxs[y0, x]) * ty
+            row_dy[x] = dys[y0, x] + (dys[y1, x] - dys[y0, x]) * ty
+        for x in range(ow):
+            x0, x1, tx = x0s[x], x1s[x], txs[x]
+            dx = row_dx[x0] + (row_dx[x1] - row_dx[x0]) * tx
+            dy = row_dy[x0] + (row_dy[x1] - row_dy[x0]) * tx
+            u = columns[x] + dx * refraction
+            v = fy + dy * refraction
+            if ramp:
+                ui = int(u * scale256 + texel_bias)
+                vi = int(v * scale256 + texel_bias)
+                u0, v0 = (ui >> 8) & 255, (vi >> 8) & 255
+                u1, v1 = (u0 + 1) & 255, (v0 + 1) & 255
+                fu, fv = ui & 255, vi & 255
+                top = np.int64(tex[v0, u0]) * (256 - fu) + np.int64(tex[v0, u1]) * fu
+                bottom = np.int64(tex[v1, u0]) * (256 - fu) + np.int64(tex[v1, u1]) * fu
+                texel = (top * (256 - fv) + bottom * fv + 32768) >> 16
+            else:
+                texel = tex[int(v * scale + bias) & 255, int(u * scale + bias) & 255]
+            level = int((dx + dy) * light + (FLAT_LEVEL + bias)) - int(bias)  # floor, for either sign
+            level = min(max(level, 0), LIGHT_LEVELS - 1)
+            out[y, x] = table[level, texel]
+
+
 class Water(Effect):
     """Rain on a pond: ripples refract and light a texture or picture.
 
@@ -134,10 +214,17 @@ class Water(Effect):
 
     def draw(self, frame: Frame) -> None:
         p, fb = frame.params, frame.fb
-        height = self.field(fb.width, fb.height, frame.local, p)
-        scale = float(p["scale"]) * 320.0 / fb.width
+        k = field_factor(fb.width)
+        height = self.field(-(-fb.width // k), -(-fb.height // k), frame.local, p)
         self.texture.write_palette(fb.palette)
-        _show(fb.pixels, height, self.texture.pixels, self.shading, scale, float(p["refraction"]), float(p["light"]))
+        refraction, light = float(p["refraction"]), float(p["light"])
+        if k == 1:
+            scale = float(p["scale"]) * 320.0 / fb.width
+            _show(fb.pixels, height, self.texture.pixels, self.shading, scale, refraction, light)
+            return
+        scale = float(p["scale"]) * 320.0 / height.shape[1]
+        tex = self.texture
+        _show_enlarged(fb.pixels, height, k, tex.pixels, tex.ramp, self.shading, scale, refraction, light)
 
 
 EFFECTS = [Water]

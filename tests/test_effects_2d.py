@@ -148,6 +148,22 @@ def test_water_frames_depend_only_on_time_not_on_playback_order():
     assert digest(fb) == fresh
 
 
+def test_water_is_the_same_picture_at_any_size():
+    """A 1280x800 frame is the 320x200 frame enlarged: its ripples are as large and in the
+    same places (the field is simulated at the design width), and its texture is filtered,
+    so shrunk 4x it matches the small frame, and it is not made of 4-pixel blocks."""
+    params = {"drops": 6.0, "seed": 3}
+    small = draw_effect(Water, params, t=3.0, size=(320, 200), palette_range=RANGE)
+    big = draw_effect(Water, params, t=3.0, size=(1280, 800), palette_range=RANGE)
+    rgb_small = small.palette[small.pixels].astype(float)
+    rgb_big = big.palette[big.pixels].astype(float).reshape(200, 4, 320, 4, 3).mean(axis=(1, 3))
+    assert np.abs(rgb_big - rgb_small).mean() < 6.0  # levels of 255
+    blocks = big.pixels.reshape(200, 4, 320, 4)
+    varied = (blocks != blocks[:, :1, :, :1]).any(axis=(1, 3))
+    assert varied.mean() > 0.3  # nearest-neighbour enlargement: every block one colour
+    assert np.isin(big.pixels, np.arange(RANGE[0], RANGE[1] + 1)).all()
+
+
 def test_text_draws_exactly_the_glyph_pixels_scaled():
     params = {"text": "HI", "scale": 3.0, "shadow": False}
     fb = draw_effect(Text, params, size=(320, 200), palette_range=(200, 200))
