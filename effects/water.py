@@ -124,8 +124,9 @@ def _show_enlarged(out, height, k, tex, ramp, table, scale, refraction, light):
     oh, ow = out.shape
     x0s, x1s, txs = _cells(ow, k, w)
     y0s, y1s, tys = _cells(oh, k, h)
-    # Texture coordinates in 24.8 fixed point, offset so that they stay positive (the
-    # texture wraps every 256 texels, a multiple of the offset's).
+    # Texture coordinates in 24.8 fixed point, offset by 2**20 texels so that they stay
+    # positive (truncation is then the floor); the offset is a whole number of the texture's
+    # 256-texel repeats, so it moves no texel.
     bias = float(1 << 20)
     texel_bias = (bias - 0.5) * 256.0  # filtered: texel centres at .5
     scale256 = scale * 256.0
