@@ -269,3 +269,16 @@ def test_a_mesh_of_several_materials_draws_each_of_them_where_its_faces_are(shad
     colours = [row[t].mean(axis=0) for t in thirds]
     assert np.allclose(colours[0], colours[2], atol=8), "the outer quads share material A"
     assert np.abs(colours[1] - colours[0]).max() > 20, "the middle quad has material B"
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "texture_gouraud", "envmap", "phong"])
+def test_an_object_scaled_to_nothing_draws_nothing(shading):
+    # A glTF or keyframed object that scales in from zero passes through a singular pose.
+    mesh = PreparedMesh.from_mesh(sphere())
+    cam = Camera((0, -10, 0), (0, 0, 0), fov=60)
+    m = mat.build(["M"], {}, None, shading)
+    fb = Framebuffer(64, 48)
+    lights = LightSet.from_lights([Light("l", np.array([0.0, -10.0, 0.0]))], [0.1] * 3)
+    view = View.of(cam, 64, 48)
+    assert draw_object(fb, mesh, Pose(np.zeros((3, 3)), np.zeros(3)), view, shading, m, lights) == 0
+    assert draw_object(fb, mesh, Pose(np.eye(3) * 1e-3, np.zeros(3)), view, shading, m, lights) >= 0

@@ -4,8 +4,12 @@ import numpy as np
 import pytest
 
 from demokit.engine import vertex_kernels
+from demokit.engine.camera import Camera
 from demokit.engine.lighting import LightSet, Surface, intensities
+from demokit.engine.pipeline import PreparedMesh, View
+from demokit.engine.transform import SIMILARITY_TOLERANCE, Pose
 from demokit.formats.model import Light
+from demokit.procedural.meshes import sphere
 
 RNG = np.random.default_rng(11)
 
@@ -86,3 +90,78 @@ def test_front_faces_refuses_a_triangle_list_of_another_length():
     planes = np.zeros((4, 4))
     with pytest.raises(ValueError, match="one plane per triangle"):
         vertex_kernels.front_faces(planes, np.zeros(3), np.zeros((3, 3), np.int64))
+
+
+def _rotation(rng) -> np.ndarray:
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    return q
+
+
+def _posed(mesh, pose: Pose, view: View, lights: LightSet, light=True):
+    inv = pose.inverse()
+    return vertex_kernels.posed_mesh(
+        mesh.vertices,
+        mesh.planes,
+        mesh.faces,
+        mesh.centre,
+        mesh.radius,
+        (pose.matrix, pose.translation),
+        (view.rotation, view.translation),
+        (inv.matrix, inv.translation),
+        view.camera.position,
+        view.frustum.planes,
+        SIMILARITY_TOLERANCE,
+        light,
+        mesh.surface.arrays(),
+        mesh.uv,
+        lights.arrays(),
+    )
+
+
+LIGHTS = LightSet.from_lights(
+    [
+        Light("omni", np.array([30.0, -40.0, 20.0]), np.array([0.9, 0.8, 0.7])),
+        Light("spot", np.array([-20.0, -30.0, 40.0]), np.ones(3), target=np.zeros(3), hotspot=25, falloff=60),
+    ],
+    ambient=0.1,
+)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_posed_mesh_in_one_call_is_the_step_by_step_pipeline(seed):
+    """What the engine computed in numpy, one step at a time: compose, back faces from the
+    eye in object space, camera-space vertices, lights moved into object space."""
+    rng = np.random.default_rng(seed)
+    mesh = PreparedMesh.from_mesh(sphere(1.0, 24, 12))
+    a = _rotation(rng) * rng.uniform(0.5, 3.0) * (-1 if seed % 2 else 1)  # mirrored every other time
+    pose = Pose(a, rng.normal(size=3))
+    view = View.of(Camera(rng.normal(size=3) * 2 + (0, -12, 0), (0, 0, 0), fov=50), 320, 240)
+    status, front, shown, cam, centre, packed = _posed(mesh, pose, view, LIGHTS)
+    assert status == vertex_kernels.LIT
+    inv = pose.inverse()
+    m, t = view.rotation @ pose.matrix, view.rotation @ pose.translation + view.translation
+    want_front, want_shown = vertex_kernels.front_faces(
+        mesh.planes, inv.apply(view.camera.position[None])[0], mesh.faces
+    )
+    assert np.array_equal(shown, want_shown) and np.array_equal(front, want_front)
+    assert np.allclose(cam, mesh.vertices @ m.T + t, rtol=1e-13, atol=1e-12)
+    assert np.allclose(centre, m @ mesh.centre + t, rtol=1e-13, atol=1e-12)
+    want = intensities(mesh.surface, LIGHTS.moved(inv), mesh.uv)
+    assert np.allclose(packed, want, rtol=1e-12, atol=1e-13)
+    assert packed[:, 0].max() > 0.5 and packed[:, 0].min() < 0.2  # lit and unlit sides both there
+
+
+def test_the_posed_mesh_says_why_it_stopped():
+    mesh = PreparedMesh.from_mesh(sphere(1.0, 16, 8))
+    view = View.of(Camera((0, -10, 0), (0, 0, 0), fov=50), 320, 240)
+    behind = Pose(np.eye(3), np.array([0.0, -30.0, 0.0]))
+    assert _posed(mesh, behind, view, LIGHTS)[0] == vertex_kernels.CULLED
+    nan = Pose(np.full((3, 3), np.nan), np.zeros(3))
+    assert _posed(mesh, nan, view, LIGHTS)[0] == vertex_kernels.CULLED
+    inside = Pose(np.eye(3) * 20.0, np.zeros(3))  # the eye inside the ball: every face turns away
+    status, front, *_ = _posed(mesh, inside, view, LIGHTS)
+    assert status == vertex_kernels.BACK and front.shape == (0, 3)
+    squashed = Pose(np.diag([2.0, 1.0, 0.5]), np.zeros(3))  # angles change: the caller lights it
+    status, front, _, cam, _, packed = _posed(mesh, squashed, view, LIGHTS)
+    assert status == vertex_kernels.UNLIT and len(front) and cam.shape == mesh.vertices.shape and packed.shape[0] == 0
+    assert _posed(mesh, Pose.identity(), view, LIGHTS, light=False)[0] == vertex_kernels.UNLIT

@@ -49,6 +49,19 @@ class LightSet:
                     cos_hot[i], cos_fall[i] = math.cos(math.radians(hot / 2)), math.cos(math.radians(fall / 2))
         return cls(_mean(ambient), pos, strength, axis, cos_hot, cos_fall)
 
+    def __post_init__(self) -> None:
+        """The fields in the types the compiled vertex loops take, converted once here."""
+        self.ambient = float(self.ambient)
+        self.positions = np.ascontiguousarray(self.positions, dtype=np.float64).reshape(-1, 3)
+        self.strength = np.ascontiguousarray(self.strength, dtype=np.float64)
+        self.axis = np.ascontiguousarray(self.axis, dtype=np.float64).reshape(-1, 3)
+        self.cos_hot = np.ascontiguousarray(self.cos_hot, dtype=np.float64)
+        self.cos_fall = np.ascontiguousarray(self.cos_fall, dtype=np.float64)
+
+    def arrays(self) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(ambient, positions, strength, axis, cos_hot, cos_fall), as the vertex loops take them."""
+        return self.ambient, self.positions, self.strength, self.axis, self.cos_hot, self.cos_fall
+
     def moved(self, pose: Pose) -> LightSet:
         """The same lights seen through ``pose`` (e.g. world → object space).
         Cone angles are exact only for similarity poses, which is where this is used."""
@@ -85,6 +98,10 @@ class Surface:
     n_dot_p: np.ndarray
     p_sq: np.ndarray
 
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(points, normals, n·p, |p|²), as the compiled vertex loops take them."""
+        return self.points, self.normals, self.n_dot_p, self.p_sq
+
     @classmethod
     def of(cls, points: np.ndarray, normals: np.ndarray) -> Surface:
         points = np.ascontiguousarray(points, dtype=np.float64)
@@ -100,17 +117,7 @@ def intensities(surface: Surface, lights: LightSet, extra: np.ndarray | None = N
     from demokit.engine import vertex_kernels
 
     packed = vertex_kernels.intensities(
-        surface.points,
-        surface.normals,
-        surface.n_dot_p,
-        surface.p_sq,
-        float(lights.ambient),
-        np.ascontiguousarray(lights.positions, dtype=np.float64).reshape(-1, 3),
-        np.ascontiguousarray(lights.strength, dtype=np.float64),
-        np.ascontiguousarray(lights.axis, dtype=np.float64).reshape(-1, 3),
-        np.ascontiguousarray(lights.cos_hot, dtype=np.float64),
-        np.ascontiguousarray(lights.cos_fall, dtype=np.float64),
-        np.empty((len(surface.points), 0)) if extra is None else extra,
+        *surface.arrays(), *lights.arrays(), np.empty((len(surface.points), 0)) if extra is None else extra
     )
     return packed[:, 0] if extra is None else packed
 

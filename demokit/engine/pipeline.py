@@ -19,13 +19,15 @@ from demokit.engine import lighting
 from demokit.engine.camera import Camera, Frustum
 from demokit.engine.materials import Materials
 from demokit.engine.normals import face_normals, face_planes, smooth_normals
-from demokit.engine.transform import Pose
+from demokit.engine.transform import SIMILARITY_TOLERANCE, Pose
 from demokit.formats import model
 
 if TYPE_CHECKING:  # the kernels (numba) load only when something is drawn
     from demokit.raster import Projection
 
 LIT_MODES = ("flat", "gouraud", "texture_gouraud")
+#: The lit modes whose per-vertex attributes reach the kernel packed (intensity, then u, v).
+PACKED_MODES = ("gouraud", "texture_gouraud")
 UV_MODES = ("texture_affine", "texture_persp", "texture_gouraud")
 
 
@@ -150,23 +152,40 @@ def draw_object(
     specular, shininess) for the phong and phong_env modes. Texture modes on a mesh
     without mapping coordinates fall back to gouraud in the material's colour.
     """
-    from demokit.engine import vertex_kernels
+    from demokit.engine import vertex_kernels as vk
     from demokit.raster import draw_mesh
     from demokit.raster.api import draw_lit_mesh
 
-    m = view.rotation @ pose.matrix
-    t = view.rotation @ pose.translation + view.translation
-    centre = m @ mesh.centre + t
-    if not view.frustum.sphere_visible(centre, mesh.radius * pose.max_stretch()):
-        return 0
-    inv = pose.inverse()
-    eye = inv.apply(view.camera.position[None, :])[0]
-    front, visible = vertex_kernels.front_faces(mesh.planes, eye, mesh.faces)
-    if not len(front):
-        return 0
     mode = "gouraud" if shading in UV_MODES and (mesh.uv is None or not materials.textured) else shading
-    cam_xyz = vertex_kernels.transform(mesh.vertices, m, t)
-    attrs = _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong or {})
+    packs = mode in PACKED_MODES
+    try:
+        inv = pose.inverse()
+    except np.linalg.LinAlgError:  # scaled to nothing (an object scaling in from zero): flat, no pixel
+        return 0
+    status, front, visible, cam_xyz, centre, packed = vk.posed_mesh(
+        mesh.vertices,
+        mesh.planes,
+        mesh.faces,
+        mesh.centre,
+        mesh.radius,
+        (pose.matrix, pose.translation),
+        (view.rotation, view.translation),
+        (inv.matrix, inv.translation),
+        view.camera.position,
+        view.frustum.planes,
+        SIMILARITY_TOLERANCE,
+        packs,
+        mesh.surface.arrays(),
+        mesh.uv if mode == "texture_gouraud" else _no_columns(len(mesh.vertices)),
+        lights.arrays(),
+    )
+    if status in (vk.CULLED, vk.BACK):
+        return 0
+    attrs = (
+        {"packed": packed}
+        if status == vk.LIT
+        else _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong or {})
+    )
     drawn = 0
     for group in mesh.groups:
         tris = front if len(mesh.groups) == 1 else np.compress(visible[group.faces], group.tris, axis=0)
@@ -198,8 +217,8 @@ def _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong
     """The per-vertex (flat: per-face) attributes a shading mode reads, shared by the material groups."""
     if mode == "flat":
         return {"face_intensity": _lit(mesh.face_surface, pose, inv, lights)}
-    if mode in LIT_MODES:  # gouraud, texture_gouraud: the kernel's columns, intensity (and u, v)
-        uv = mesh.uv if mode == "texture_gouraud" else np.empty((len(mesh.vertices), 0))
+    if mode in PACKED_MODES:  # the kernel's columns, intensity (and u, v)
+        uv = mesh.uv if mode == "texture_gouraud" else _no_columns(len(mesh.vertices))
         return {"packed": _lit(mesh.surface, pose, inv, lights, uv)}
     if mode in ("envmap", "phong_env", "phong"):
         normals = lighting.unit_rows(mesh.normals @ (view.rotation @ pose.normal_matrix()).T)
@@ -208,6 +227,11 @@ def _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong
             return {"normals": normals, "phong": light}
         return {"env_uv": lighting.env_uv(normals), "highlight": highlight_map(light, materials.shade_table.shape[0])}
     return {}
+
+
+def _no_columns(rows: int) -> np.ndarray:
+    """(rows, 0): no attribute columns beside the intensity."""
+    return np.empty((rows, 0))
 
 
 def _group_inputs(mode, attrs, look, materials: Materials, mesh: PreparedMesh, faces: np.ndarray | None) -> dict:

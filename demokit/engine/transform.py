@@ -15,6 +15,10 @@ import numpy as np
 from demokit import quaternion
 from demokit.formats import model
 
+#: How far from a multiple of the identity AᵀA may be, relative to its scale, for a pose
+#: to count as keeping angles (rounding in composed rotations is far below it).
+SIMILARITY_TOLERANCE = 1e-6
+
 
 @dataclass(frozen=True)
 class Pose:
@@ -57,7 +61,7 @@ class Pose:
         g = self.matrix.T @ self.matrix
         return math.sqrt(float(np.abs(g).sum(axis=1).max()))
 
-    def is_similarity(self, tol: float = 1e-6) -> bool:
+    def is_similarity(self, tol: float = SIMILARITY_TOLERANCE) -> bool:
         """True when A is a rotation (or mirror) times a uniform scale: angles survive,
         so lighting may be done in object space."""
         g = self.matrix.T @ self.matrix

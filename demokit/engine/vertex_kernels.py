@@ -116,3 +116,126 @@ def intensities(points, normals, n_dot_p, p_sq, ambient, positions, strength, ax
         v = 0.0 if out[i, 0] < 0.0 else out[i, 0]
         out[i, 0] = 1.0 if v > 1.0 else v
     return out
+
+
+@kernel
+def _matmul3(a, b):
+    """(3, 3) ``a @ b`` in the order of a matrix product."""
+    out = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = _fma(a[i, 2], b[2, j], _fma(a[i, 1], b[1, j], a[i, 0] * b[0, j]))
+    return out
+
+
+@kernel
+def _matvec3(a, v):
+    """(3,) ``a @ v`` in the order of a matrix-vector product."""
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = _row_dot(a, i, v[0], v[1], v[2])
+    return out
+
+
+@kernel
+def _gram(a):
+    """(3, 3) ``a.T @ a``: how ``a`` changes lengths and angles."""
+    g = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            g[i, j] = _fma(a[2, i], a[2, j], _fma(a[1, i], a[1, j], a[0, i] * a[0, j]))
+    return g
+
+
+@kernel
+def _sphere_seen(frustum, c, radius):
+    """False when the sphere lies wholly outside one plane (``frustum`` rows n, d); NaN is outside."""
+    for k in range(frustum.shape[0]):
+        if not _row_dot(frustum, k, c[0], c[1], c[2]) + frustum[k, 3] >= -radius:
+            return False
+    return True
+
+
+@kernel
+def _is_similarity(g, tol):
+    """``g`` (a Gram matrix) within ``tol`` of a positive multiple of the identity: angles
+    survive the map (:meth:`Pose.is_similarity`'s test; NaN is not)."""
+    s = (g[0, 0] + g[1, 1] + g[2, 2]) / 3.0
+    for i in range(3):
+        for j in range(3):
+            if not abs(g[i, j] - (s if i == j else 0.0)) <= tol * s:
+                return False
+    return s > 0
+
+
+@kernel
+def _max_stretch(g):
+    """:meth:`Pose.max_stretch` from the Gram matrix: the square root of its largest
+    absolute row sum (NaN when any entry is)."""
+    s0 = abs(g[0, 0]) + abs(g[0, 1]) + abs(g[0, 2])
+    s1 = abs(g[1, 0]) + abs(g[1, 1]) + abs(g[1, 2])
+    s2 = abs(g[2, 0]) + abs(g[2, 1]) + abs(g[2, 2])
+    total = s0 + s1 + s2
+    return np.sqrt(total if np.isnan(total) else max(s0, max(s1, s2)))
+
+
+@kernel
+def _unit_axes(axis, m):
+    """(K, 3) ``axis @ m.T`` with every row made unit length (zero rows stay zero)."""
+    out = np.zeros_like(axis)
+    for k in range(axis.shape[0]):
+        x, y, z = axis[k, 0], axis[k, 1], axis[k, 2]
+        for j in range(3):
+            out[k, j] = _fma(z, m[j, 2], _fma(y, m[j, 1], x * m[j, 0]))
+        n = np.sqrt(out[k, 0] * out[k, 0] + out[k, 1] * out[k, 1] + out[k, 2] * out[k, 2])
+        for j in range(3):
+            out[k, j] = out[k, j] / n if n > 0 else 0.0
+    return out
+
+
+#: What :func:`posed_mesh` did: the object is outside the frustum, all its faces turn away,
+#: it is drawn but not lit (the caller lights it), or drawn and lit.
+CULLED, BACK, UNLIT, LIT = range(4)
+
+
+@kernel
+def posed_mesh(
+    vertices, planes, faces, centre, radius, pose, view, inverse, eye, frustum, tol, light, surface, extra, lights
+):
+    """A posed mesh's per-frame vertex work in one call, from the object and view poses
+    (``pose``, ``view`` and the pose's ``inverse``: each a 3×3 matrix and a translation):
+    object→camera map, bounding-sphere test, back faces against the eye in object space,
+    camera-space vertices and, with ``light`` and a pose that keeps angles, the packed
+    intensities of ``surface`` (points, normals, n·p, |p|²) with ``extra`` beside them,
+    the lights (``lights``: ambient, then positions, strength, axis, cos_hot, cos_fall)
+    moved into object space. In numpy these were some thirty small operations per object,
+    each a few microseconds (a sixth of a 640×480 LUDWIG frame); the arithmetic is theirs,
+    in the same order, so the pictures keep their bits.
+
+    Returns (status, front triangles, visibility mask, camera-space vertices, camera-space
+    centre, packed attributes); the arrays after the status are empty when it ends early.
+    """
+    points, normals, n_dot_p, p_sq = surface
+    ambient, positions, strength, axis, cos_hot, cos_fall = lights
+    a, at = pose
+    rot, rt = view
+    ainv, ait = inverse
+    m = _matmul3(rot, a)
+    t = _matvec3(rot, at) + rt
+    c = _matvec3(m, centre) + t
+    g = _gram(a)
+    none = np.empty((0, 3))
+    no_attr = np.empty((0, 1 + extra.shape[1]))
+    if not _sphere_seen(frustum, c, radius * _max_stretch(g)):
+        return CULLED, np.empty((0, 3), dtype=faces.dtype), np.zeros(0, dtype=np.bool_), none, c, no_attr
+    front, shown = front_faces(planes, transform(eye.reshape(1, 3), ainv, ait)[0], faces)
+    if front.shape[0] == 0:
+        return BACK, front, shown, none, c, no_attr
+    cam = transform(vertices, m, t)
+    if not (light and _is_similarity(g, tol)):
+        return UNLIT, front, shown, cam, c, no_attr
+    moved = transform(positions, ainv, ait)
+    packed = intensities(
+        points, normals, n_dot_p, p_sq, ambient, moved, strength, _unit_axes(axis, ainv), cos_hot, cos_fall, extra
+    )
+    return LIT, front, shown, cam, c, packed
