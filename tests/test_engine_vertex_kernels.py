@@ -98,7 +98,6 @@ def _rotation(rng) -> np.ndarray:
 
 
 def _posed(mesh, pose: Pose, view: View, lights: LightSet, light=True):
-    inv = pose.inverse()
     return vertex_kernels.posed_mesh(
         mesh.vertices,
         mesh.planes,
@@ -107,7 +106,6 @@ def _posed(mesh, pose: Pose, view: View, lights: LightSet, light=True):
         mesh.radius,
         (pose.matrix, pose.translation),
         (view.rotation, view.translation),
-        (inv.matrix, inv.translation),
         view.camera.position,
         view.frustum.planes,
         SIMILARITY_TOLERANCE,
@@ -158,6 +156,8 @@ def test_the_posed_mesh_says_why_it_stopped():
     assert _posed(mesh, behind, view, LIGHTS)[0] == vertex_kernels.CULLED
     nan = Pose(np.full((3, 3), np.nan), np.zeros(3))
     assert _posed(mesh, nan, view, LIGHTS)[0] == vertex_kernels.CULLED
+    flat = Pose(np.diag([1.0, 1.0, 0.0]), np.zeros(3))  # scaled to nothing along one axis: no inverse
+    assert _posed(mesh, flat, view, LIGHTS)[0] == vertex_kernels.CULLED
     inside = Pose(np.eye(3) * 20.0, np.zeros(3))  # the eye inside the ball: every face turns away
     status, front, *_ = _posed(mesh, inside, view, LIGHTS)
     assert status == vertex_kernels.BACK and front.shape == (0, 3)

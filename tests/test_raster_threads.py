@@ -179,9 +179,8 @@ def test_any_cut_into_bands_draws_the_same_frame(shading, use_threads):
 
     def run(cuts, n):
         pixels, zbuf = np.zeros((64, 96), np.uint8), np.full((64, 96), 7.0, np.float32)
-        claim = np.zeros(1, dtype=np.int64)
         cuts = np.array(cuts, dtype=np.int64)
-        count = bands.run(lambda: int(draw(pixels, zbuf, *captured["args"], cuts, claim, (5, True))), n)
+        count = bands.run(lambda claim: int(draw(pixels, zbuf, *captured["args"], cuts, claim, (5, True))), n)
         return pixels.tobytes(), zbuf.tobytes(), count
 
     one = run([0, 64], 1)
@@ -198,14 +197,15 @@ def test_tall_frames_get_more_bands_a_multiple_of_the_threads():
 
 
 def claiming(bounds, on_band=None):
-    """A draw as the kernels do it: claim bands from a shared counter until none is left."""
-    lock, claim = threading.Lock(), [0]
+    """A draw as the kernels do it: claim bands from the batch's counter until none is left."""
+    lock = threading.Lock()
 
-    def draw():
+    def draw(claim):
         drawn = 0
         while True:
             with lock:
-                k, claim[0] = claim[0], claim[0] + 1
+                k = int(claim[0])
+                claim[0] = k + 1
             if k >= len(bounds) - 1:
                 return drawn
             rows = (bounds[k], bounds[k + 1])
@@ -371,7 +371,7 @@ def test_pool_works_after_its_helpers_went_to_sleep():
     for _ in range(3):
         joined = threading.Event()
 
-        def draw(joined=joined):
+        def draw(claim, joined=joined):
             if threading.current_thread() is threading.main_thread():
                 assert joined.wait(10), "no helper joined"  # the caller holds on until one does
             else:
@@ -403,7 +403,20 @@ def test_wait_change_sees_another_threads_store_and_times_out_otherwise():
     t0 = time.perf_counter()
     assert spin.wait_change(flags, 1, 0, spin.ticks_for(5.0)) == 7
     assert time.perf_counter() - t0 < 4.0
-    assert spin.park(flags, 0, 3, flags, 1, 7, 0) == 7 and flags[0] == 3  # marks, then waits
+    started = spin.new_flags(1)
+    assert spin.park(flags, 0, 3, flags, 1, 7, started, 0) == 7 and flags[0] == 3  # marks, then waits
+
+
+def test_a_parked_helper_leaves_its_wait_only_once_the_batch_has_started():
+    """After the batch is posted, a helper waits (outside the GIL) until the caller's draw
+    has claimed its first band, i.e. released the GIL; then taking the GIL costs no sleep."""
+    from demokit.raster import spin
+
+    posted, started = spin.new_flags(1), spin.new_flags(1)
+    threading.Timer(0.01, lambda: posted.__setitem__(0, 1)).start()
+    threading.Timer(0.05, lambda: started.__setitem__(0, 1)).start()
+    assert spin.park(spin.new_flags(1), 0, 0, posted, 0, 0, started, spin.ticks_for(5.0)) == 1
+    assert started[0] == 1
 
 
 def test_rest_sends_the_helpers_to_sleep_and_the_next_batch_wakes_them():

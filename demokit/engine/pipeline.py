@@ -157,11 +157,6 @@ def draw_object(
     from demokit.raster.api import draw_lit_mesh
 
     mode = "gouraud" if shading in UV_MODES and (mesh.uv is None or not materials.textured) else shading
-    packs = mode in PACKED_MODES
-    try:
-        inv = pose.inverse()
-    except np.linalg.LinAlgError:  # scaled to nothing (an object scaling in from zero): flat, no pixel
-        return 0
     status, front, visible, cam_xyz, centre, packed = vk.posed_mesh(
         mesh.vertices,
         mesh.planes,
@@ -170,22 +165,20 @@ def draw_object(
         mesh.radius,
         (pose.matrix, pose.translation),
         (view.rotation, view.translation),
-        (inv.matrix, inv.translation),
         view.camera.position,
         view.frustum.planes,
         SIMILARITY_TOLERANCE,
-        packs,
+        mode in PACKED_MODES,
         mesh.surface.arrays(),
         mesh.uv if mode == "texture_gouraud" else _no_columns(len(mesh.vertices)),
         lights.arrays(),
     )
-    if status in (vk.CULLED, vk.BACK):
+    if status == vk.LIT:
+        attrs = {"packed": packed}
+    elif status == vk.UNLIT:
+        attrs = _vertex_inputs(mesh, pose, pose.inverse(), centre, view, mode, materials, lights, phong or {})
+    else:
         return 0
-    attrs = (
-        {"packed": packed}
-        if status == vk.LIT
-        else _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong or {})
-    )
     drawn = 0
     for group in mesh.groups:
         tris = front if len(mesh.groups) == 1 else np.compress(visible[group.faces], group.tris, axis=0)

@@ -138,6 +138,27 @@ def _matvec3(a, v):
 
 
 @kernel
+def _inverse3(a):
+    """(3, 3) inverse by the adjugate, and False instead when ``a`` is singular or not finite."""
+    c0 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
+    c1 = a[1, 2] * a[2, 0] - a[1, 0] * a[2, 2]
+    c2 = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
+    det = a[0, 0] * c0 + a[0, 1] * c1 + a[0, 2] * c2
+    inv = np.empty((3, 3))
+    if not (det != 0.0 and np.isfinite(det)):
+        return inv, False
+    r = 1.0 / det
+    inv[0, 0], inv[1, 0], inv[2, 0] = c0 * r, c1 * r, c2 * r
+    inv[0, 1] = (a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]) * r
+    inv[1, 1] = (a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]) * r
+    inv[2, 1] = (a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]) * r
+    inv[0, 2] = (a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]) * r
+    inv[1, 2] = (a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]) * r
+    inv[2, 2] = (a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]) * r
+    return inv, np.isfinite(inv).all()
+
+
+@kernel
 def _gram(a):
     """(3, 3) ``a.T @ a``: how ``a`` changes lengths and angles."""
     g = np.empty((3, 3))
@@ -199,12 +220,11 @@ CULLED, BACK, UNLIT, LIT = range(4)
 
 
 @kernel
-def posed_mesh(
-    vertices, planes, faces, centre, radius, pose, view, inverse, eye, frustum, tol, light, surface, extra, lights
-):
+def posed_mesh(vertices, planes, faces, centre, radius, pose, view, eye, frustum, tol, light, surface, extra, lights):
     """A posed mesh's per-frame vertex work in one call, from the object and view poses
-    (``pose``, ``view`` and the pose's ``inverse``: each a 3×3 matrix and a translation):
-    object→camera map, bounding-sphere test, back faces against the eye in object space,
+    (``pose``, ``view``: each a 3×3 matrix and a translation): object→camera map,
+    bounding-sphere test (a singular pose, an object scaled to nothing, counts as outside),
+    back faces against the eye in object space,
     camera-space vertices and, with ``light`` and a pose that keeps angles, the packed
     intensities of ``surface`` (points, normals, n·p, |p|²) with ``extra`` beside them,
     the lights (``lights``: ambient, then positions, strength, axis, cos_hot, cos_fall)
@@ -219,14 +239,15 @@ def posed_mesh(
     ambient, positions, strength, axis, cos_hot, cos_fall = lights
     a, at = pose
     rot, rt = view
-    ainv, ait = inverse
+    ainv, regular = _inverse3(a)
+    ait = -_matvec3(ainv, at)
     m = _matmul3(rot, a)
     t = _matvec3(rot, at) + rt
     c = _matvec3(m, centre) + t
     g = _gram(a)
     none = np.empty((0, 3))
     no_attr = np.empty((0, 1 + extra.shape[1]))
-    if not _sphere_seen(frustum, c, radius * _max_stretch(g)):
+    if not (regular and _sphere_seen(frustum, c, radius * _max_stretch(g))):
         return CULLED, np.empty((0, 3), dtype=faces.dtype), np.zeros(0, dtype=np.bool_), none, c, no_attr
     front, shown = front_faces(planes, transform(eye.reshape(1, 3), ainv, ait)[0], faces)
     if front.shape[0] == 0:

@@ -270,11 +270,11 @@ def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> 
     if pending:
         fb.cleared()  # every row below is cleared by the band drawing it
     lo, hi = _rows_spanned(xy, height) if n > 1 and not pending else (0, height)
-    claim = np.zeros(1, dtype=np.int64)  # the next band's number, shared by the threads
     if n == 1 or (len(tris) < MIN_TRIANGLES_THREADED and (hi - lo) * width < MIN_AREA_THREADED):
-        return int(draw(*args, np.array([lo, hi], dtype=np.int64), claim, clear))
+        return int(draw(*args, np.array([lo, hi], dtype=np.int64), np.zeros(1, dtype=np.int64), clear))
     cuts = balance.cuts(xy, tris, lo, hi, bands.count(hi - lo, n), width, pending)
-    return bands.run(lambda: int(draw(*args, cuts, claim, clear)), n)
+    # ``claim``: the next band's number, shared by the threads of the batch.
+    return bands.run(lambda claim: int(draw(*args, cuts, claim, clear)), n)
 
 
 @lru_cache(maxsize=32)

@@ -28,6 +28,8 @@ import os
 import threading
 from collections.abc import Callable
 
+import numpy as np
+
 from demokit.raster import spin
 from demokit.raster.threads import LIMIT
 
@@ -55,33 +57,36 @@ SPIN_SECONDS = 0.002
 class _Job:
     """One batch: the draw every thread runs once, the helpers seated in it, their results."""
 
-    def __init__(self, draw: Callable[[], int], seats: int) -> None:
+    def __init__(self, draw: Callable[[np.ndarray], int], claim: np.ndarray, seats: int) -> None:
         self.draw = draw
+        self.claim = claim
         self.seats = seats
         self.seated: list[int] = []
         self.running = 0
+        self.closed = False
         self.total = 0
         self.error: BaseException | None = None
         self.lock = threading.Lock()
         self.idle = threading.Condition(self.lock)
 
     def seat(self, helper: int) -> bool:
-        """Seat ``helper`` (False when the batch has its threads already)."""
+        """Seat ``helper`` (False when the batch has its threads already, or is over)."""
         with self.lock:
-            if len(self.seated) >= self.seats:
+            if self.closed or len(self.seated) >= self.seats:
                 return False
             self.seated.append(helper)
             return True
 
     def work(self) -> None:
-        """Run the draw on this thread: it draws bands until none is left unclaimed."""
+        """Run the draw on this thread: it draws bands until none is left unclaimed. Not
+        once the batch is closed: its counter may already be the next batch's."""
         with self.lock:
-            if self.error is not None:
+            if self.error is not None or self.closed:
                 return
             self.running += 1
         error: BaseException | None = None
         try:
-            n = self.draw()
+            n = self.draw(self.claim)
         except BaseException as e:  # handed to the caller, which re-raises it
             n, error = 0, e
         with self.lock:
@@ -107,6 +112,8 @@ class BandPool:
 
     ``posted`` counts the batches handed out; helper h writes the last batch it is done
     with into ``parked[h]`` once it has released the GIL, and spins on ``posted``.
+    ``claim`` is the batch's band counter, handed to every draw: the first band claimed
+    (from compiled code, outside the GIL) tells the spinning helpers that the GIL is free.
     """
 
     def __init__(self) -> None:
@@ -114,6 +121,7 @@ class BandPool:
         self._wake = threading.Condition(self._lock)
         self._posted = spin.new_flags(1)
         self._parked = spin.new_flags(LIMIT)
+        self._claim = spin.new_flags(1)
         self._job: _Job | None = None
         self._sleepers = 0
         self._helpers = 0
@@ -123,7 +131,9 @@ class BandPool:
         seen = 0
         busy_wait = True
         while True:
-            posted = spin.park(self._parked, h, seen, self._posted, 0, seen, self._spin if busy_wait else 0)
+            posted = spin.park(
+                self._parked, h, seen, self._posted, 0, seen, self._claim, self._spin if busy_wait else 0
+            )
             if posted == seen:
                 with self._lock:
                     while self._posted[0] == seen:
@@ -141,6 +151,7 @@ class BandPool:
         """End the helpers' busy wait now: they sleep until the next batch."""
         with self._lock:
             self._job = None
+            self._claim[0] = 1  # no draw starts: nothing to wait for
             self._posted[0] += 1
 
     def _start_helpers(self, count: int) -> None:
@@ -151,10 +162,13 @@ class BandPool:
             threading.Thread(target=self._helper, args=(h,), name=f"demokit-raster-{h + 1}", daemon=True).start()
             self._helpers += 1
 
-    def run(self, draw: Callable[[], int], threads: int) -> int:
-        """Run ``draw`` once on each of up to ``threads`` threads (the caller first); their total."""
+    def run(self, draw: Callable[[np.ndarray], int], threads: int) -> int:
+        """Run ``draw(claim)`` once on each of up to ``threads`` threads (the caller first);
+        their total. ``claim`` (int64, one slot, 0) is shared by the threads of the batch: the
+        raster kernel counts the bands it hands out there."""
         self._start_helpers(threads - 1)
-        job = _Job(draw, threads - 1)
+        self._claim[0] = 0  # the last batch is closed and its draws have returned: nobody reads it now
+        job = _Job(draw, self._claim, threads - 1)
         with self._lock:
             self._job = job
             self._posted[0] += 1
@@ -163,6 +177,7 @@ class BandPool:
                 self._wake.notify_all()
         job.work()
         with job.lock:
+            job.closed = True  # a helper that has not started now never will
             seated = list(job.seated) if job.running else []
         for h in seated:  # still drawing: wait, without sleeping, until each is done and parked
             while (mark := int(self._parked[h])) < batch:
@@ -182,7 +197,7 @@ def _after_fork() -> None:
 os.register_at_fork(after_in_child=_after_fork)
 
 
-def run(draw: Callable[[], int], threads: int) -> int:
+def run(draw: Callable[[np.ndarray], int], threads: int) -> int:
     """:meth:`BandPool.run` on the process's pool."""
     return _pool.run(draw, threads)
 

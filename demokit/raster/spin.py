@@ -73,11 +73,18 @@ def wait_change(flags, i, old, limit) -> int:
 
 
 @kernel
-def park(mark, j, value, flags, i, old, limit) -> int:
-    """``mark[j] = value``, then :func:`wait_change` on ``flags[i]``. The store happens after
-    the GIL is released: a thread waiting for the mark can take the GIL at once."""
+def park(mark, j, value, flags, i, old, started, limit) -> int:
+    """``mark[j] = value``, then :func:`wait_change` on ``flags[i]``; once that changed, on
+    ``started[0]`` until it is not 0. The store happens after the GIL is released: a thread
+    waiting for the mark can take the GIL at once. The second wait keeps this thread out
+    of the GIL until the thread that changed the flag has released it (``started`` is set
+    from compiled code): taking a GIL that is held means sleeping until it is handed over,
+    tens of microseconds on a virtual machine."""
     store_release(mark, j, value)
-    return wait_change(flags, i, old, limit)
+    value = wait_change(flags, i, old, limit)
+    if value != old:
+        wait_change(started, 0, 0, limit)
+    return value
 
 
 @cache
