@@ -11,10 +11,14 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from demokit.formats import model
+
+if TYPE_CHECKING:
+    from demokit.raster import Projection
 
 #: 3D Studio's world up.
 Z_UP = (0.0, 0.0, 1.0)
@@ -109,13 +113,18 @@ class Camera:
         fx = (width / 2.0) / math.tan(math.radians(self.fov) / 2.0)
         return fx, fx * pixel_aspect, width / 2.0, height / 2.0
 
-    def projection(self, width: int, height: int, pixel_aspect: float = 1.0):
+    def lens(self, width: int, height: int, pixel_aspect: float = 1.0) -> tuple[Projection, Frustum]:
+        """The raster's :class:`Projection` and the view frustum in camera space for a
+        width×height image (one cache lookup for both, per frame)."""
+        return _lens(float(self.fov), width, height, float(pixel_aspect), float(self.near), float(self.far))
+
+    def projection(self, width: int, height: int, pixel_aspect: float = 1.0) -> Projection:
         """The raster's :class:`Projection` for a width×height image."""
-        return _lens(float(self.fov), width, height, float(pixel_aspect), float(self.near), float(self.far))[0]
+        return self.lens(width, height, pixel_aspect)[0]
 
     def frustum(self, width: int, height: int, pixel_aspect: float = 1.0) -> Frustum:
         """The view frustum in camera space for a width×height image."""
-        return _lens(float(self.fov), width, height, float(pixel_aspect), float(self.near), float(self.far))[1]
+        return self.lens(width, height, pixel_aspect)[1]
 
 
 @functools.lru_cache(maxsize=64)

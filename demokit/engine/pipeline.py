@@ -131,9 +131,7 @@ class View:
     @classmethod
     def of(cls, camera: Camera, width: int, height: int, pixel_aspect: float = 1.0) -> View:
         r, t = camera.world_to_camera()
-        return cls(
-            camera, r, t, camera.projection(width, height, pixel_aspect), camera.frustum(width, height, pixel_aspect)
-        )
+        return cls(camera, r, t, *camera.lens(width, height, pixel_aspect))
 
 
 def draw_object(

@@ -161,9 +161,9 @@ class Playback:
         out.lights = self._lights(self._frames[a], self._frames[b], s, out.lights)
         vpa, vpb = self._frames[a].viewport, self._frames[b].viewport
         if vpa is not None:
-            out.camera = _lerp_camera(
-                viewport_camera(vpa), viewport_camera(vpb) if vpb is not None and vpb.kind == vpa.kind else None, s
-            )
+            # On a key frame (s = 0) the next viewport is not looked at: one camera built, not two.
+            other = viewport_camera(vpb) if s > 0 and vpb is not None and vpb.kind == vpa.kind else None
+            out.camera = _lerp_camera(viewport_camera(vpa), other, s)
         return out
 
     def _clip_state(self, clip: SceneClip, frame: float) -> SceneState:
