@@ -22,7 +22,9 @@ class LightSet:
     """K lights as arrays in one space. Spot columns are unused (cos = -2) for omni lights.
 
     ``positions`` (K, 3); ``strength`` (K,) mean of the colour; ``axis`` (K, 3) unit spot
-    direction; ``cos_hot`` / ``cos_fall`` (K,) cosines of the half cone angles.
+    direction; ``cos_hot`` / ``cos_fall`` (K,) cosines of the half cone angles: C-contiguous
+    float64 arrays, as :meth:`from_lights` and :meth:`moved` make them (the compiled vertex
+    loops take them as they are).
     """
 
     ambient: float
@@ -36,7 +38,8 @@ class LightSet:
     def from_lights(cls, lights: list[model.Light], ambient) -> LightSet:
         k = len(lights)
         pos, axis = np.zeros((k, 3)), np.zeros((k, 3))
-        strength, cos_hot, cos_fall = np.zeros(k), np.full(k, -2.0), np.full(k, -2.0)
+        strength, cos_hot = np.zeros(k), np.full(k, -2.0)
+        cos_fall = cos_hot.copy()
         for i, light in enumerate(lights):
             pos[i] = light.position
             strength[i] = _mean(light.colour)
@@ -48,15 +51,6 @@ class LightSet:
                     hot, fall = spot_cones(light)
                     cos_hot[i], cos_fall[i] = math.cos(math.radians(hot / 2)), math.cos(math.radians(fall / 2))
         return cls(_mean(ambient), pos, strength, axis, cos_hot, cos_fall)
-
-    def __post_init__(self) -> None:
-        """The fields in the types the compiled vertex loops take, converted once here."""
-        self.ambient = float(self.ambient)
-        self.positions = np.ascontiguousarray(self.positions, dtype=np.float64).reshape(-1, 3)
-        self.strength = np.ascontiguousarray(self.strength, dtype=np.float64)
-        self.axis = np.ascontiguousarray(self.axis, dtype=np.float64).reshape(-1, 3)
-        self.cos_hot = np.ascontiguousarray(self.cos_hot, dtype=np.float64)
-        self.cos_fall = np.ascontiguousarray(self.cos_fall, dtype=np.float64)
 
     def arrays(self) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(ambient, positions, strength, axis, cos_hot, cos_fall), as the vertex loops take them."""
