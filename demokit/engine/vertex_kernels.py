@@ -222,15 +222,16 @@ CULLED, BACK, UNLIT, LIT = range(4)
 @kernel
 def posed_mesh(vertices, planes, faces, centre, radius, pose, view, eye, frustum, tol, light, surface, extra, lights):
     """A posed mesh's per-frame vertex work in one call, from the object and view poses
-    (``pose``, ``view``: each a 3×3 matrix and a translation): object→camera map,
+    (``pose``, ``view``: each a 3×3 matrix and a translation): the object→camera map, the
     bounding-sphere test (a singular pose, an object scaled to nothing, counts as outside),
-    back faces against the eye in object space,
-    camera-space vertices and, with ``light`` and a pose that keeps angles, the packed
-    intensities of ``surface`` (points, normals, n·p, |p|²) with ``extra`` beside them,
-    the lights (``lights``: ambient, then positions, strength, axis, cos_hot, cos_fall)
-    moved into object space. In numpy these were some thirty small operations per object,
-    each a few microseconds (a sixth of a 640×480 LUDWIG frame); the arithmetic is theirs,
-    in the same order, so the pictures keep their bits.
+    the back faces against the eye in object space, the camera-space vertices and, with
+    ``light`` and a pose that keeps angles, the packed intensities of ``surface`` (points,
+    normals, n·p, |p|²) with ``extra`` beside them, the lights (``lights``: ambient, then
+    positions, strength, axis, cos_hot, cos_fall) moved into object space. In numpy these
+    were some thirty small operations per object, each a few microseconds (a sixth of a
+    640×480 LUDWIG frame). The products and sums are numpy's, in its order; the inverse is
+    the adjugate's, where numpy's LAPACK solves, so it may differ in the last bit (no frame
+    of the default demo or of LUDWIG changed).
 
     Returns (status, front triangles, visibility mask, camera-space vertices, camera-space
     centre, packed attributes); the arrays after the status are empty when it ends early.
@@ -249,7 +250,7 @@ def posed_mesh(vertices, planes, faces, centre, radius, pose, view, eye, frustum
     no_attr = np.empty((0, 1 + extra.shape[1]))
     if not (regular and _sphere_seen(frustum, c, radius * _max_stretch(g))):
         return CULLED, np.empty((0, 3), dtype=faces.dtype), np.zeros(0, dtype=np.bool_), none, c, no_attr
-    front, shown = front_faces(planes, transform(eye.reshape(1, 3), ainv, ait)[0], faces)
+    front, shown = front_faces(planes, transform(np.ascontiguousarray(eye).reshape(1, 3), ainv, ait)[0], faces)
     if front.shape[0] == 0:
         return BACK, front, shown, none, c, no_attr
     cam = transform(vertices, m, t)

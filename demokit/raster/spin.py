@@ -81,10 +81,10 @@ def park(mark, j, value, flags, i, old, started, limit) -> int:
     from compiled code): taking a GIL that is held means sleeping until it is handed over,
     tens of microseconds on a virtual machine."""
     store_release(mark, j, value)
-    value = wait_change(flags, i, old, limit)
-    if value != old:
+    now = wait_change(flags, i, old, limit)
+    if now != old:
         wait_change(started, 0, 0, limit)
-    return value
+    return now
 
 
 @cache
