@@ -6,8 +6,8 @@ import pytest
 from demokit.engine import vertex_kernels
 from demokit.engine.camera import Camera
 from demokit.engine.lighting import LightSet, Surface, intensities
-from demokit.engine.pipeline import PreparedMesh, View
-from demokit.engine.transform import SIMILARITY_TOLERANCE, Pose
+from demokit.engine.pipeline import PreparedMesh, View, posed
+from demokit.engine.transform import Pose
 from demokit.formats.model import Light
 from demokit.procedural.meshes import sphere
 
@@ -98,22 +98,7 @@ def _rotation(rng) -> np.ndarray:
 
 
 def _posed(mesh, pose: Pose, view: View, lights: LightSet, light=True):
-    return vertex_kernels.posed_mesh(
-        mesh.vertices,
-        mesh.planes,
-        mesh.faces,
-        mesh.centre,
-        mesh.radius,
-        (pose.matrix, pose.translation),
-        (view.rotation, view.translation),
-        view.camera.position,
-        view.frustum.planes,
-        SIMILARITY_TOLERANCE,
-        light,
-        mesh.surface.arrays(),
-        mesh.uv,
-        lights.arrays(),
-    )
+    return posed(mesh, pose, view, lights, "texture_gouraud" if light else "envmap")
 
 
 LIGHTS = LightSet.from_lights(

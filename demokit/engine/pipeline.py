@@ -155,22 +155,7 @@ def draw_object(
     from demokit.raster.api import draw_lit_mesh
 
     mode = "gouraud" if shading in UV_MODES and (mesh.uv is None or not materials.textured) else shading
-    status, front, visible, cam_xyz, centre, packed = vk.posed_mesh(
-        mesh.vertices,
-        mesh.planes,
-        mesh.faces,
-        mesh.centre,
-        mesh.radius,
-        (pose.matrix, pose.translation),
-        (view.rotation, view.translation),
-        view.camera.position,
-        view.frustum.planes,
-        SIMILARITY_TOLERANCE,
-        mode in PACKED_MODES,
-        mesh.surface.arrays(),
-        mesh.uv if mode == "texture_gouraud" else _no_columns(len(mesh.vertices)),
-        lights.arrays(),
-    )
+    status, front, visible, cam_xyz, centre, packed = posed(mesh, pose, view, lights, mode)
     if status == vk.LIT:
         attrs = {"packed": packed}
     elif status == vk.UNLIT:
@@ -202,6 +187,29 @@ def draw_object(
         args = _group_inputs(mode, attrs, look, materials, mesh, faces)
         drawn += draw_mesh(fb, cam_xyz, tris, mode, view.projection, cull=False, **args)
     return drawn
+
+
+def posed(mesh: PreparedMesh, pose: Pose, view: View, lights: lighting.LightSet, mode: str) -> tuple:
+    """:func:`~demokit.engine.vertex_kernels.posed_mesh` of a prepared mesh for a shading
+    ``mode``: lit in the same call for the packed modes."""
+    from demokit.engine import vertex_kernels
+
+    return vertex_kernels.posed_mesh(
+        mesh.vertices,
+        mesh.planes,
+        mesh.faces,
+        mesh.centre,
+        mesh.radius,
+        (pose.matrix, pose.translation),
+        (view.rotation, view.translation),
+        view.camera.position,
+        view.frustum.planes,
+        SIMILARITY_TOLERANCE,
+        mode in PACKED_MODES,
+        mesh.surface.arrays(),
+        mesh.uv if mode == "texture_gouraud" else _no_columns(len(mesh.vertices)),
+        lights.arrays(),
+    )
 
 
 def _vertex_inputs(mesh, pose, inv, centre, view, mode, materials, lights, phong) -> dict:
