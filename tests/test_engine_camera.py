@@ -118,8 +118,12 @@ def test_frustum_skips_spheres_outside_and_keeps_those_touching():
 
 
 def test_bad_camera_values_are_refused():
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="expected two different, finite points"):
         Camera((0, 0, 0), (0, 0, 0)).basis()
+    with pytest.raises(ValueError, match="expected two different, finite points"):
+        Camera((math.nan, 0, 0), (1, 0, 0)).basis()
+    with pytest.raises(ValueError, match="up vector"):
+        Camera((0, 0, 0), (1, 0, 0), up=(0, 0, 0)).basis()
     with pytest.raises(ValueError):
         Camera((0, 0, 0), (1, 0, 0), fov=180)
     with pytest.raises(ValueError):

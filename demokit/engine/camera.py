@@ -24,18 +24,6 @@ if TYPE_CHECKING:
 Z_UP = (0.0, 0.0, 1.0)
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    n = math.sqrt(float(v @ v))
-    if not math.isfinite(n) or n == 0.0:
-        raise ValueError(f"cannot normalise vector {v}")
-    return v / n
-
-
-def _cross(a, b) -> np.ndarray:
-    """Cross product of two 3-vectors (np.cross costs ~20 µs of dispatch per call)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
 def pixel_aspect_for(width: int, height: int, display_aspect: float = 4.0 / 3.0) -> float:
     """Width / height of one pixel when a width×height image fills a display_aspect screen.
 
@@ -81,21 +69,19 @@ class Camera:
         When forward is (anti)parallel to world up the cross product vanishes; then the
         right vector is taken perpendicular to world up and world Y (world X for a Z-up
         world), the limit of a camera facing +Y tilted to the pole: a top view shows +Y
-        at the top, nothing is divided by zero and the picture does not flip.
+        at the top, nothing is divided by zero and the picture does not flip. Compiled
+        (:func:`demokit.engine.vertex_kernels.camera_basis`): it runs every frame.
         """
-        forward = _unit(self.target - self.position)
-        up_w = _unit(self.up)
-        right = _cross(forward, up_w)
-        if right @ right < 1e-18:
-            alt = _cross(up_w, (1.0, 0.0, 0.0))
-            if alt @ alt < 1e-18:
-                alt = _cross(up_w, (0.0, 1.0, 0.0))
-            right = _cross(alt, up_w)
-        right = _unit(right)
-        up = _cross(right, forward)
-        a = math.radians(self.roll)
-        c, s = math.cos(a), math.sin(a)
-        return np.array([c * right + s * up, -s * right + c * up, forward])
+        from demokit.engine import vertex_kernels as vk
+
+        rows, code = vk.camera_basis(self.position, self.target, self.up, float(self.roll))
+        if code == vk.BASIS_NO_VIEW:
+            raise ValueError(
+                f"camera position {self.position} and target {self.target}: expected two different, finite points"
+            )
+        if code == vk.BASIS_NO_UP:
+            raise ValueError(f"camera up vector {self.up}: expected a finite vector that is not zero")
+        return rows
 
     def world_to_camera(self) -> tuple[np.ndarray, np.ndarray]:
         """(R, t) with ``p_cam = R @ p_world + t``."""

@@ -261,3 +261,57 @@ def posed_mesh(vertices, planes, faces, centre, radius, pose, view, eye, frustum
         points, normals, n_dot_p, p_sq, ambient, moved, strength, _unit_axes(axis, ainv), cos_hot, cos_fall, extra
     )
     return LIT, front, shown, cam, c, packed
+
+
+@kernel
+def _dot3(a, b):
+    """``a @ b`` of two 3-vectors in the order of numpy's (BLAS) dot product."""
+    return _fma(a[2], b[2], _fma(a[1], b[1], a[0] * b[0]))
+
+
+@kernel
+def _cross3(a, b):
+    """``a × b`` of two 3-vectors."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+@kernel
+def _unit3(v):
+    """``v / |v|``, and False instead when the length is 0 or not finite."""
+    n = np.sqrt(_dot3(v, v))
+    return v / n, np.isfinite(n) and n != 0.0
+
+
+#: What :func:`camera_basis` could not normalise, when it fails: nothing, the view
+#: direction (target − position), the up vector.
+BASIS_OK, BASIS_NO_VIEW, BASIS_NO_UP = range(3)
+
+
+@kernel
+def camera_basis(position, target, up, roll):
+    """(3, 3) rows right, up, forward of a camera, and a :data:`BASIS_OK`-style code:
+    :meth:`demokit.engine.camera.Camera.basis` compiled, every product and sum in numpy's
+    order (the camera moves every frame; in Python this was 10 µs of small array work)."""
+    rows = np.zeros((3, 3))
+    forward, ok = _unit3(target - position)
+    if not ok:
+        return rows, BASIS_NO_VIEW
+    up_w, ok = _unit3(up)
+    if not ok:
+        return rows, BASIS_NO_UP
+    right = _cross3(forward, up_w)
+    if _dot3(right, right) < 1e-18:
+        alt = _cross3(up_w, np.array([1.0, 0.0, 0.0]))
+        if _dot3(alt, alt) < 1e-18:
+            alt = _cross3(up_w, np.array([0.0, 1.0, 0.0]))
+        right = _cross3(alt, up_w)
+    right, ok = _unit3(right)
+    if not ok:
+        return rows, BASIS_NO_UP
+    up_c = _cross3(right, forward)
+    a = np.radians(roll)
+    c, s = np.cos(a), np.sin(a)
+    rows[0] = c * right + s * up_c
+    rows[1] = -s * right + c * up_c
+    rows[2] = forward
+    return rows, BASIS_OK
