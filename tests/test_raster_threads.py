@@ -419,6 +419,19 @@ def test_a_parked_helper_leaves_its_wait_only_once_the_batch_has_started():
     assert started[0] == 1
 
 
+def test_a_helper_that_comes_after_the_batch_ended_draws_nothing():
+    """The band counter is the pool's: once the caller's draw has returned and the batch is
+    closed, a late helper must not draw, or it would claim the next batch's bands."""
+    calls = []
+    pool = bands.BandPool()
+    assert pool.run(claiming([0, 4, 8]), 1) == 8
+    job = bands._Job(lambda claim: calls.append(int(claim[0])) or 1, pool._claim, 1)
+    job.closed = True
+    assert not job.seat(0)
+    job.work()
+    assert calls == [] and job.result() == 0
+
+
 def test_rest_sends_the_helpers_to_sleep_and_the_next_batch_wakes_them():
     pool = bands.BandPool()
     assert pool.run(claiming([0, 5, 10, 15, 20]), 2) == 20
