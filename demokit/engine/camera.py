@@ -150,9 +150,11 @@ class Frustum:
         return cls(p)
 
     def sphere_visible(self, centre: np.ndarray, radius: float) -> bool:
-        """False only when the sphere lies wholly outside one plane (safe to skip)."""
-        d = self.planes[:, :3] @ centre + self.planes[:, 3]
-        return bool(np.all(d >= -radius))
+        """False only when the sphere lies wholly outside one plane (safe to skip): the
+        test the engine culls objects with (:func:`demokit.engine.vertex_kernels.sphere_seen`)."""
+        from demokit.engine.vertex_kernels import sphere_seen
+
+        return bool(sphere_seen(self.planes, np.asarray(centre, dtype=np.float64), float(radius)))
 
     def contains(self, points: np.ndarray) -> np.ndarray:
         """(N,) bool: which camera-space points are inside."""

@@ -7,7 +7,6 @@ stores the rows of the row-vector matrix M (local axes in world space), so
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,12 +53,6 @@ class Pose:
         """The inverse transpose: maps normals so they stay perpendicular to surfaces
         under non-uniform scale (renormalise afterwards)."""
         return np.linalg.inv(self.matrix).T
-
-    def max_stretch(self) -> float:
-        """An upper bound of how much A lengthens any vector (exact for similarities):
-        the largest Gershgorin row sum of AᵀA, square-rooted. Cheaper than an SVD."""
-        g = self.matrix.T @ self.matrix
-        return math.sqrt(float(np.abs(g).sum(axis=1).max()))
 
     def is_similarity(self, tol: float = SIMILARITY_TOLERANCE) -> bool:
         """True when A is a rotation (or mirror) times a uniform scale: angles survive,

@@ -169,8 +169,9 @@ def _gram(a):
 
 
 @kernel
-def _sphere_seen(frustum, c, radius):
-    """False when the sphere lies wholly outside one plane (``frustum`` rows n, d); NaN is outside."""
+def sphere_seen(frustum, c, radius):
+    """False when the sphere (centre ``c``) lies wholly outside one plane (``frustum``
+    rows n, d: inside where n·p + d ≥ 0): safe to skip. NaN counts as outside."""
     for k in range(frustum.shape[0]):
         if not _row_dot(frustum, k, c[0], c[1], c[2]) + frustum[k, 3] >= -radius:
             return False
@@ -191,8 +192,9 @@ def _is_similarity(g, tol):
 
 @kernel
 def _max_stretch(g):
-    """:meth:`Pose.max_stretch` from the Gram matrix: the square root of its largest
-    absolute row sum (NaN when any entry is)."""
+    """An upper bound of how much a matrix lengthens any vector (exact for similarities)
+    from its Gram matrix ``g``: the largest Gershgorin row sum of ``g``, square-rooted,
+    cheaper than an SVD (NaN when any entry is)."""
     s0 = abs(g[0, 0]) + abs(g[0, 1]) + abs(g[0, 2])
     s1 = abs(g[1, 0]) + abs(g[1, 1]) + abs(g[1, 2])
     s2 = abs(g[2, 0]) + abs(g[2, 1]) + abs(g[2, 2])
@@ -248,7 +250,7 @@ def posed_mesh(vertices, planes, faces, centre, radius, pose, view, eye, frustum
     g = _gram(a)
     none = np.empty((0, 3))
     no_attr = np.empty((0, 1 + extra.shape[1]))
-    if not (regular and _sphere_seen(frustum, c, radius * _max_stretch(g))):
+    if not (regular and sphere_seen(frustum, c, radius * _max_stretch(g))):
         return CULLED, np.empty((0, 3), dtype=faces.dtype), np.zeros(0, dtype=np.bool_), none, c, no_attr
     front, shown = front_faces(planes, transform(np.ascontiguousarray(eye).reshape(1, 3), ainv, ait)[0], faces)
     if front.shape[0] == 0:
