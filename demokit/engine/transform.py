@@ -56,10 +56,11 @@ class Pose:
 
     def is_similarity(self, tol: float = SIMILARITY_TOLERANCE) -> bool:
         """True when A is a rotation (or mirror) times a uniform scale: angles survive,
-        so lighting may be done in object space."""
-        g = self.matrix.T @ self.matrix
-        s = np.trace(g) / 3.0
-        return bool(s > 0 and np.abs(g - s * np.eye(3)).max() <= tol * s)
+        so lighting may be done in object space. The posed-mesh kernel's own test
+        (:func:`demokit.engine.vertex_kernels.is_similarity`)."""
+        from demokit.engine import vertex_kernels as vk
+
+        return bool(vk.is_similarity(vk.gram(np.ascontiguousarray(self.matrix, dtype=np.float64)), float(tol)))
 
 
 def polar(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -159,7 +159,7 @@ def _inverse3(a):
 
 
 @kernel
-def _gram(a):
+def gram(a):
     """(3, 3) ``a.T @ a``: how ``a`` changes lengths and angles."""
     g = np.empty((3, 3))
     for i in range(3):
@@ -179,9 +179,9 @@ def sphere_seen(frustum, c, radius):
 
 
 @kernel
-def _is_similarity(g, tol):
+def is_similarity(g, tol):
     """``g`` (a Gram matrix) within ``tol`` of a positive multiple of the identity: angles
-    survive the map (:meth:`Pose.is_similarity`'s test; NaN is not)."""
+    survive the map (NaN does not)."""
     s = (g[0, 0] + g[1, 1] + g[2, 2]) / 3.0
     for i in range(3):
         for j in range(3):
@@ -247,7 +247,7 @@ def posed_mesh(vertices, planes, faces, centre, radius, pose, view, eye, frustum
     m = _matmul3(rot, a)
     t = _matvec3(rot, at) + rt
     c = _matvec3(m, centre) + t
-    g = _gram(a)
+    g = gram(a)
     none = np.empty((0, 3))
     no_attr = np.empty((0, 1 + extra.shape[1]))
     if not (regular and sphere_seen(frustum, c, radius * _max_stretch(g))):
@@ -256,7 +256,7 @@ def posed_mesh(vertices, planes, faces, centre, radius, pose, view, eye, frustum
     if front.shape[0] == 0:
         return BACK, front, shown, none, c, no_attr
     cam = transform(vertices, m, t)
-    if not (light and _is_similarity(g, tol)):
+    if not (light and is_similarity(g, tol)):
         return UNLIT, front, shown, cam, c, no_attr
     moved = transform(positions, ainv, ait)
     packed = intensities(
