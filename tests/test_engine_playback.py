@@ -69,6 +69,26 @@ def test_fractional_frames_interpolate_rotation_and_translation():
     assert cam is not None and np.allclose(cam.position, [0, -50, 0])
 
 
+def test_poses_do_not_depend_on_the_frames_drawn_before():
+    """Key poses are split and rested once and kept: a frame drawn after others must get
+    exactly the pose a fresh player gives it, in whatever order frames are drawn."""
+    sc = scene_with("o", "p")
+    keys = [
+        frame(0, ("o", rot_rows_z(0), [0, 0, 0]), ("p", rot_rows_z(30), [1, 2, 3])),
+        frame(10, ("o", rot_rows_z(90), [10, 0, 0]), ("p", rot_rows_z(-60), [0, 5, 0])),
+        frame(20, ("o", rot_rows_z(200), [0, 10, 0]), ("p", rot_rows_z(10), [4, 0, 1])),
+    ]
+    used = Playback(sc, Vue(keys, version=201))
+    for f in (20, 15.5, 0, 10, 3.25, 10, 12.0, 20):
+        used.state(f)
+    for f in (0, 3.25, 10, 12.0, 15.5, 20):
+        fresh = Playback(sc, Vue(keys, version=201)).state(f)
+        for a, b in zip(used.state(f).objects, fresh.objects, strict=True):
+            assert np.array_equal(a.pose.matrix, b.pose.matrix) and np.array_equal(
+                a.pose.translation, b.pose.translation
+            )
+
+
 def test_frames_outside_the_range_clamp():
     sc = scene_with("o")
     pb = Playback(sc, Vue([frame(3, ("o", np.eye(3), [1, 0, 0])), frame(4, ("o", np.eye(3), [2, 0, 0]))]))

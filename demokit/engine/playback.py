@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from demokit.engine.camera import Camera
-from demokit.engine.transform import Pose, interpolate
+from demokit.engine.transform import PolarPose, Pose, blend
 from demokit.formats import model
 from demokit.formats.gltf_model import SceneClip, camera_frame
 
@@ -92,6 +92,9 @@ class Playback:
         self._poses = [self._frame_poses(f) for f in frames]
         self._animated = {name for poses in self._poses for name, _ in poses}
         self._rest = self._rest_poses() if vue is not None and vue.version is not None else {}
+        # Filled as frames are drawn: each key pose is split (an SVD) and rested once.
+        self._polar: dict[tuple[int, tuple[str, int]], PolarPose] = {}
+        self._world: dict[tuple[int, tuple[str, int]], Pose] = {}
         self.clip: SceneClip | None = getattr(scene, "clip", None) if vue is None else None
 
     @property
@@ -149,13 +152,13 @@ class Playback:
             return out
         a, b, s = self._bracket(frame)
         pa, pb = self._poses[a], self._poses[b]
-        for key, (pose, morph) in pa.items():
+        for key, (_, morph) in pa.items():
             if key[0] not in self._index:
                 continue
             if s > 0 and key in pb:
-                pose = interpolate(pose, pb[key][0], s)
-            rest = self._rest.get(key[0])
-            world = rest.then(pose) if rest is not None else pose
+                world = self._rested(key[0], blend(self._split(a, key), self._split(b, key), s))
+            else:
+                world = self._key_world(a, key)
             verts = self._morph_vertices(morph, pb[key][1] if s > 0 and key in pb else None, s)
             out.objects.append(ObjectState(self._index[key[0]], world, verts))
         out.lights = self._lights(self._frames[a], self._frames[b], s, out.lights)
@@ -165,6 +168,25 @@ class Playback:
             other = viewport_camera(vpb) if s > 0 and vpb is not None and vpb.kind == vpa.kind else None
             out.camera = _lerp_camera(viewport_camera(vpa), other, s)
         return out
+
+    def _rested(self, name: str, pose: Pose) -> Pose:
+        """An animated pose as the mesh's ASC vertices need it (see the module docstring)."""
+        rest = self._rest.get(name)
+        return rest.then(pose) if rest is not None else pose
+
+    def _key_world(self, i: int, key: tuple[str, int]) -> Pose:
+        """The pose of ``key`` on key frame ``i``, computed once: poses are shared values."""
+        world = self._world.get((i, key))
+        if world is None:
+            world = self._world[i, key] = self._rested(key[0], self._poses[i][key][0])
+        return world
+
+    def _split(self, i: int, key: tuple[str, int]) -> PolarPose:
+        """The pose of ``key`` on key frame ``i`` split for interpolation, computed once."""
+        split = self._polar.get((i, key))
+        if split is None:
+            split = self._polar[i, key] = PolarPose.of(self._poses[i][key][0])
+        return split
 
     def _clip_state(self, clip: SceneClip, frame: float) -> SceneState:
         """An imported scene's nodes and camera at time ``frame / CLIP_FPS``."""

@@ -75,14 +75,25 @@ def polar(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return q, q.T @ a
 
 
-def interpolate(p0: Pose, p1: Pose, s: float) -> Pose:
-    """The pose a fraction ``s`` (0..1) of the way from p0 to p1: rotation by slerp,
-    scale/shear and translation linearly. Exact at s = 0 and s = 1."""
-    if s <= 0.0:
-        return p0
-    if s >= 1.0:
-        return p1
-    q0, s0 = polar(p0.matrix)
-    q1, s1 = polar(p1.matrix)
-    rot = quaternion.to_matrix(quaternion.slerp(quaternion.from_matrix(q0), quaternion.from_matrix(q1), s))
-    return Pose(rot @ (s0 + s * (s1 - s0)), p0.translation + s * (p1.translation - p0.translation))
+@dataclass(frozen=True)
+class PolarPose:
+    """A pose split for interpolation: rotation as a unit quaternion, the symmetric
+    scale/shear ``stretch`` and the translation. Splitting takes an SVD; an animation
+    player splits each key pose once (:class:`demokit.engine.playback.Playback`) instead of
+    twice per drawn frame."""
+
+    rotation: np.ndarray
+    stretch: np.ndarray
+    translation: np.ndarray
+
+    @classmethod
+    def of(cls, pose: Pose) -> PolarPose:
+        q, stretch = polar(pose.matrix)
+        return cls(quaternion.from_matrix(q), stretch, pose.translation)
+
+
+def blend(a: PolarPose, b: PolarPose, s: float) -> Pose:
+    """The pose a fraction ``s`` (0 < s < 1) of the way from a to b: rotation by slerp,
+    scale/shear and translation linearly."""
+    rot = quaternion.to_matrix(quaternion.slerp(a.rotation, b.rotation, s))
+    return Pose(rot @ (a.stretch + s * (b.stretch - a.stretch)), a.translation + s * (b.translation - a.translation))
