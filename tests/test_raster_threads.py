@@ -11,7 +11,6 @@ from test_effects_3d import CASES, DEMOS, GOLDEN, digest, draw_effect
 from demokit.bench import raster as bench
 from demokit.framebuffer import Framebuffer
 from demokit.raster import SHADINGS, PhongLight, api, balance, bands, draw_triangles, kernel, threads
-from demokit.raster.api import _rows_spanned
 
 COUNTS = (2, 3, 7)
 
@@ -134,10 +133,12 @@ def test_random_scenes_identical(data):
 
 def test_bands_cover_the_spanned_rows_once():
     xy = np.array([[0.0, 13.2], [5.0, np.nan], [1.0, 40.7], [2.0, np.inf]])
-    assert _rows_spanned(xy, 48) == (13, 42)  # a triangle with a non-finite vertex never draws
-    assert _rows_spanned(np.array([[0.0, -5.0], [0.0, 20.0]]), 48) == (0, 21)
-    assert _rows_spanned(np.array([[0.0, -5.0], [0.0, 90.0]]), 48) == (0, 48)
-    assert _rows_spanned(np.full((2, 2), np.nan), 48) == (0, 0)
+    assert balance.rows_spanned(xy, 48) == (13, 42)  # a triangle with a non-finite vertex never draws
+    assert balance.rows_spanned(np.array([[0.0, -5.0], [0.0, 20.0]]), 48) == (0, 21)
+    assert balance.rows_spanned(np.array([[0.0, -5.0], [0.0, 90.0]]), 48) == (0, 48)
+    assert balance.rows_spanned(np.full((2, 2), np.nan), 48) == (0, 0)
+    assert balance.rows_spanned(np.array([[0.0, 1e300], [0.0, -1e300]]), 48) == (0, 48)  # no integer overflow
+    assert balance.rows_spanned(np.array([[0.0, 1e300]]), 48) == (48, 48)
 
 
 def test_bands_share_the_estimated_work_not_the_rows():
@@ -425,7 +426,7 @@ def test_a_helper_that_comes_after_the_batch_ended_draws_nothing():
     calls = []
     pool = bands.BandPool()
     assert pool.run(claiming([0, 4, 8]), 1) == 8
-    job = bands._Job(lambda claim: calls.append(int(claim[0])) or 1, pool._claim, 1)
+    job = bands._Job(lambda claim: calls.append(int(claim[0])) or 1, pool._claim, 1, pool._job_lock, pool._idle)
     job.closed = True
     assert not job.seat(0)
     job.work()

@@ -9,7 +9,6 @@ and make one numba call per batch.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -227,20 +226,6 @@ MIN_TRIANGLES_THREADED = 256
 MIN_AREA_THREADED = 1 << 16
 
 
-def _rows_spanned(xy: np.ndarray, height: int) -> tuple[int, int]:
-    """The rows the finite vertices span (a triangle with any other vertex draws nothing):
-    bands split these, not the empty rows above and below a model."""
-    y = xy[:, 1]
-    top, bottom = float(y.min()), float(y.max())  # NaN when any is NaN
-    if not (math.isfinite(top) and math.isfinite(bottom)):
-        y = y[np.isfinite(y)]
-        if not len(y):
-            return 0, 0
-        top, bottom = float(y.min()), float(y.max())
-    lo = min(max(math.floor(top), 0), height)
-    return lo, min(max(math.ceil(bottom) + 1, lo), height)
-
-
 def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> int:
     if not (isinstance(span, (int, np.integer)) and 1 <= span <= MAX_SPAN):
         raise ValueError(f"span must be a whole number of pixels from 1 to {MAX_SPAN}, got {span!r}")
@@ -269,7 +254,7 @@ def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> 
     pending = clear[0] >= 0 or clear[1]
     if pending:
         fb.cleared()  # every row below is cleared by the band drawing it
-    lo, hi = _rows_spanned(xy, height) if n > 1 and not pending else (0, height)
+    lo, hi = balance.rows_spanned(xy, height) if n > 1 and not pending else (0, height)
     if n == 1 or (len(tris) < MIN_TRIANGLES_THREADED and (hi - lo) * width < MIN_AREA_THREADED):
         return int(draw(*args, np.array([lo, hi], dtype=np.int64), np.zeros(1, dtype=np.int64), clear))
     cuts = balance.cuts(xy, tris, lo, hi, bands.count(hi - lo, n), width, pending)

@@ -31,6 +31,25 @@ SAMPLE = 1024
 
 
 @kernel
+def rows_spanned(xy, height):
+    """The rows ``lo..hi`` the finite vertices span, within ``0..height`` (a triangle with
+    any other vertex draws nothing): bands split these, not the empty rows above and below
+    a model. (0, 0) when no vertex is finite."""
+    top = np.inf
+    bottom = -np.inf
+    for i in range(xy.shape[0]):
+        y = xy[i, 1]
+        if np.isfinite(y):
+            top = min(top, y)
+            bottom = max(bottom, y)
+    if not top <= bottom:
+        return 0, 0
+    lo = int(np.floor(min(max(top, 0.0), float(height))))  # clamped first: no int overflow
+    hi = int(np.ceil(min(max(bottom, lo - 1.0), float(height)))) + 1
+    return lo, min(hi, height)
+
+
+@kernel
 def cuts(xy, tris, lo, hi, n, width, clearing):
     """Bounds (n + 1,) of ``n`` bands over rows ``lo..hi`` of about equal estimated cost,
     for the triangles ``tris`` over the screen positions ``xy``; ``clearing``: the rows

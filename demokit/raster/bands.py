@@ -57,7 +57,14 @@ SPIN_SECONDS = 0.002
 class _Job:
     """One batch: the draw every thread runs once, the helpers seated in it, their results."""
 
-    def __init__(self, draw: Callable[[np.ndarray], int], claim: np.ndarray, seats: int) -> None:
+    def __init__(
+        self,
+        draw: Callable[[np.ndarray], int],
+        claim: np.ndarray,
+        seats: int,
+        lock: threading.Lock,
+        idle: threading.Condition,
+    ) -> None:
         self.draw = draw
         self.claim = claim
         self.seats = seats
@@ -66,8 +73,11 @@ class _Job:
         self.closed = False
         self.total = 0
         self.error: BaseException | None = None
-        self.lock = threading.Lock()
-        self.idle = threading.Condition(self.lock)
+        # The pool's (``idle`` waits on ``lock``): one batch at a time uses them, and a helper
+        # late for a closed batch only reads that batch's fields under the lock. A new
+        # Condition per batch cost ~30 µs of cold Python in a frame.
+        self.lock = lock
+        self.idle = idle
 
     def seat(self, helper: int) -> bool:
         """Seat ``helper`` (False when the batch has its threads already, or is over)."""
@@ -122,6 +132,8 @@ class BandPool:
         self._posted = spin.new_flags(1)
         self._parked = spin.new_flags(LIMIT)
         self._claim = spin.new_flags(1)
+        self._job_lock = threading.Lock()
+        self._idle = threading.Condition(self._job_lock)
         self._job: _Job | None = None
         self._sleepers = 0
         self._helpers = 0
@@ -168,7 +180,7 @@ class BandPool:
         raster kernel counts the bands it hands out there."""
         self._start_helpers(threads - 1)
         self._claim[0] = 0  # the last batch is closed and its draws have returned: nobody reads it now
-        job = _Job(draw, self._claim, threads - 1)
+        job = _Job(draw, self._claim, threads - 1, self._job_lock, self._idle)
         with self._lock:
             self._job = job
             self._posted[0] += 1
