@@ -28,6 +28,8 @@ def project(cam: Camera, p, w=640, h=480, pixel_aspect=1.0):
 def test_basis_is_orthonormal(pos, target, roll):
     b = Camera(pos, target, roll).basis()
     assert np.allclose(b @ b.T, np.eye(3), atol=1e-12)
+    r, t = Camera(pos, target, roll).world_to_camera()
+    assert np.array_equal(r, b) and np.allclose(r @ np.asarray(pos, float) + t, 0.0, atol=1e-12)  # eye at the origin
     assert np.all(np.isfinite(b))
     fwd = np.subtract(target, pos) / np.linalg.norm(np.subtract(target, pos))
     assert np.allclose(b[2], fwd)

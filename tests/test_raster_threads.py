@@ -166,7 +166,7 @@ def test_any_cut_into_bands_draws_the_same_frame(shading, use_threads):
     fb = Framebuffer(96, 64)
     captured = {}
 
-    def capture(fb_, xy, inv_z, tris, b, ztest, zwrite, cull, span):
+    def capture(fb_, plan, xy, inv_z, tris, b, ztest, zwrite, cull, span, cuts):
         captured["args"] = (xy, inv_z, tris, b.colors, b.attr, b.tex, b.env, b.table, b.light, b.spec, bool(cull), span)
         captured["kernel"] = kernel.compiled(b.mode, b.textured, bool(ztest), bool(zwrite))
         return 0
@@ -192,9 +192,9 @@ def test_any_cut_into_bands_draws_the_same_frame(shading, use_threads):
 
 
 def test_tall_frames_get_more_bands_a_multiple_of_the_threads():
-    assert bands.count(480, 2) == 4 and bands.count(720, 2) == 4
-    assert bands.count(1080, 2) == 6 and bands.count(2160, 2) == 12
-    assert bands.count(2160, 3) == 12 and bands.count(0, 3) == 6
+    assert balance.count(480, 2) == 4 and balance.count(720, 2) == 4
+    assert balance.count(1080, 2) == 6 and balance.count(2160, 2) == 12
+    assert balance.count(2160, 3) == 12 and balance.count(0, 3) == 6
 
 
 def claiming(bounds, on_band=None):

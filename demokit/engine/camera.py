@@ -72,21 +72,20 @@ class Camera:
         at the top, nothing is divided by zero and the picture does not flip. Compiled
         (:func:`demokit.engine.vertex_kernels.camera_basis`): it runs every frame.
         """
+        return self.world_to_camera()[0]
+
+    def world_to_camera(self) -> tuple[np.ndarray, np.ndarray]:
+        """(R, t) with ``p_cam = R @ p_world + t``: R is :meth:`basis`, t is ``-R @ position``."""
         from demokit.engine import vertex_kernels as vk
 
-        rows, code = vk.camera_basis(self.position, self.target, self.up, float(self.roll))
+        rows, t, code = vk.camera_basis(self.position, self.target, self.up, float(self.roll))
         if code == vk.BASIS_NO_VIEW:
             raise ValueError(
                 f"camera position {self.position} and target {self.target}: expected two different, finite points"
             )
         if code == vk.BASIS_NO_UP:
             raise ValueError(f"camera up vector {self.up}: expected a finite vector that is not zero")
-        return rows
-
-    def world_to_camera(self) -> tuple[np.ndarray, np.ndarray]:
-        """(R, t) with ``p_cam = R @ p_world + t``."""
-        r = self.basis()
-        return r, -r @ self.position
+        return rows, t
 
     def projection_params(
         self, width: int, height: int, pixel_aspect: float = 1.0

@@ -291,16 +291,18 @@ BASIS_OK, BASIS_NO_VIEW, BASIS_NO_UP = range(3)
 
 @kernel
 def camera_basis(position, target, up, roll):
-    """(3, 3) rows right, up, forward of a camera, and a :data:`BASIS_OK`-style code:
-    :meth:`demokit.engine.camera.Camera.basis` compiled, every product and sum in numpy's
-    order (the camera moves every frame; in Python this was 10 µs of small array work)."""
+    """(3, 3) rows right, up, forward of a camera, the translation ``-rows @ position`` of
+    its world→camera map, and a :data:`BASIS_OK`-style code: :meth:`demokit.engine.camera.Camera.basis`
+    and ``world_to_camera`` compiled, every product and sum in numpy's order (the camera
+    moves every frame; in Python this was 10 µs of small array work, and a matrix-vector
+    product alone costs ~30 µs when the caches are cold)."""
     rows = np.zeros((3, 3))
     forward, ok = _unit3(target - position)
     if not ok:
-        return rows, BASIS_NO_VIEW
+        return rows, np.zeros(3), BASIS_NO_VIEW
     up_w, ok = _unit3(up)
     if not ok:
-        return rows, BASIS_NO_UP
+        return rows, np.zeros(3), BASIS_NO_UP
     right = _cross3(forward, up_w)
     if _dot3(right, right) < 1e-18:
         alt = _cross3(up_w, np.array([1.0, 0.0, 0.0]))
@@ -309,11 +311,11 @@ def camera_basis(position, target, up, roll):
         right = _cross3(alt, up_w)
     right, ok = _unit3(right)
     if not ok:
-        return rows, BASIS_NO_UP
+        return rows, np.zeros(3), BASIS_NO_UP
     up_c = _cross3(right, forward)
     a = np.radians(roll)
     c, s = np.cos(a), np.sin(a)
     rows[0] = c * right + s * up_c
     rows[1] = -s * right + c * up_c
     rows[2] = forward
-    return rows, BASIS_OK
+    return rows, _matvec3(-rows, position), BASIS_OK

@@ -226,10 +226,13 @@ MIN_TRIANGLES_THREADED = 256
 MIN_AREA_THREADED = 1 << 16
 
 
-def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> int:
+def _raster(fb, plan, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span, cuts) -> int:
+    """Draw a batch into ``fb`` in the bands ``cuts`` (:func:`balance.band_cuts` for the
+    :func:`_band_plan` ``plan``): on the calling thread when there is one band or the batch
+    is small, else on the plan's threads."""
     if not (isinstance(span, (int, np.integer)) and 1 <= span <= MAX_SPAN):
         raise ValueError(f"span must be a whole number of pixels from 1 to {MAX_SPAN}, got {span!r}")
-    pixels, zbuf, clear = _target(fb)
+    (pixels, zbuf, clear), n, clearing = plan
     args = (
         pixels,
         zbuf,
@@ -247,19 +250,23 @@ def _raster(fb, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span) -> 
         int(span),
     )
     draw = kernel.compiled(b.mode, b.textured, bool(ztest), bool(zwrite))
-    height, width = pixels.shape
-    n = threads.now()
-    # Bands split the rows the geometry spans, or every row while a clear is pending, into
-    # parts of about equal work (balance.py).
-    pending = clear[0] >= 0 or clear[1]
-    if pending:
-        fb.cleared()  # every row below is cleared by the band drawing it
-    lo, hi = balance.rows_spanned(xy, height) if n > 1 and not pending else (0, height)
-    if n == 1 or (len(tris) < MIN_TRIANGLES_THREADED and (hi - lo) * width < MIN_AREA_THREADED):
+    if clearing:
+        fb.cleared()  # every row of the bands is cleared by the band drawing it
+    lo, hi = int(cuts[0]), int(cuts[-1])
+    if len(cuts) == 2:
+        return int(draw(*args, cuts, np.zeros(1, dtype=np.int64), clear))
+    if len(tris) < MIN_TRIANGLES_THREADED and (hi - lo) * pixels.shape[1] < MIN_AREA_THREADED:
         return int(draw(*args, np.array([lo, hi], dtype=np.int64), np.zeros(1, dtype=np.int64), clear))
-    cuts = balance.cuts(xy, tris, lo, hi, bands.count(hi - lo, n), width, pending)
     # ``claim``: the next band's number, shared by the threads of the batch.
     return bands.run(lambda claim: int(draw(*args, cuts, claim, clear)), n)
+
+
+def _band_plan(fb) -> tuple[tuple, int, bool]:
+    """The framebuffer's target, the thread count and whether a clear is pending: what the
+    bands of the next batch depend on."""
+    target = _target(fb)
+    clear = target[2]
+    return target, threads.now(), clear[0] >= 0 or clear[1]
 
 
 @lru_cache(maxsize=32)
@@ -309,7 +316,11 @@ def draw_triangles(
     )
     if len(tris) == 0:
         return 0
-    return _raster(fb, xy, inv_z, tris, b, ztest, zwrite, cull, span)
+    plan = _band_plan(fb)
+    (pixels, _, _), n, clearing = plan
+    height, width = pixels.shape
+    cuts = balance.band_cuts(xy, tris, height, width, n, clearing)
+    return _raster(fb, plan, xy, inv_z, tris, b, ztest, zwrite, cull, span, cuts)
 
 
 def draw_mesh(
@@ -381,14 +392,16 @@ def draw_lit_mesh(
 def _clip_and_raster(fb, xyz, tris, b: KernelInputs, proj: Projection, ztest, zwrite, cull, span) -> int:
     if len(tris) == 0:
         return 0
-    height, width = fb.height, fb.width
+    plan = _band_plan(fb)
+    (pixels, _, _), n, clearing = plan
+    height, width = pixels.shape
     p = proj
     reject, band = _planes(
         float(p.fx), float(p.fy), float(p.cx), float(p.cy), float(p.near), float(p.far), width, height
     )
-    xy, inv_z, b.attr, tris, b.colors = clip.clip_project(
-        xyz, b.attr, tris, b.colors, reject, band, p.fx, p.fy, p.cx, p.cy
+    xy, inv_z, b.attr, tris, b.colors, cuts = clip.clip_and_cut(
+        xyz, b.attr, tris, b.colors, reject, band, p.fx, p.fy, p.cx, p.cy, height, width, n, clearing
     )
     if len(tris) == 0:
         return 0
-    return _raster(fb, xy, inv_z, tris, b, ztest, zwrite, cull, span)
+    return _raster(fb, plan, xy, inv_z, tris, b, ztest, zwrite, cull, span, cuts)

@@ -17,6 +17,23 @@ import numpy as np
 
 from demokit.jit import kernel
 
+#: Bands per thread: more than one, so a late thread leaves work for the others; few, since
+#: a triangle crossing a band boundary is set up once per band (8 bands: 4 % more CPU time
+#: than 4 bands at 640x480; both within 7 % of one thread's).
+BANDS_PER_THREAD = 2
+#: Tallest band, in rows, before a thread gets more bands: a band's rows cost more in a
+#: larger frame and the set-up a band repeats does not, so tall frames are cut finer and
+#: the band that ends last is shorter (LUDWIG at 1920×1080: 3 % faster with 6 bands than
+#: 4; at 3840×2160 5 % with 12).
+BAND_ROWS = 180
+
+
+@kernel
+def count(rows, threads):
+    """How many bands ``rows`` rows are cut into for ``threads`` threads (a multiple of it)."""
+    return threads * max(BANDS_PER_THREAD, -(-rows // (threads * BAND_ROWS)))
+
+
 #: The unit is the work of one row of one triangle without its pixels (~30 ns here).
 #: A triangle's set-up (~80 ns).
 SETUP_ROWS = 3.0
@@ -28,6 +45,17 @@ CLEAR_PER_PIXEL = 1.0 / 60.0
 #: calling thread before any band starts, and a pass over all 5000 triangles of the
 #: benchmark scene cost more than its even bands could gain.
 SAMPLE = 1024
+
+
+@kernel
+def band_cuts(xy, tris, height, width, threads, clearing):
+    """The bands a batch is drawn in, for ``threads`` threads: ``[0, height]`` for one;
+    else :func:`count` bands of about equal cost (:func:`cuts`) over the rows the geometry
+    spans, or over every row while ``clearing`` (each band clears its rows)."""
+    if threads <= 1:
+        return np.array([0, height], dtype=np.int64)
+    lo, hi = (0, height) if clearing else rows_spanned(xy, height)
+    return cuts(xy, tris, lo, hi, count(hi - lo, threads), width, clearing)
 
 
 @kernel

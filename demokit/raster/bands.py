@@ -33,22 +33,6 @@ import numpy as np
 from demokit.raster import spin
 from demokit.raster.threads import LIMIT
 
-#: Bands per thread: more than one, so a late thread leaves work for the others; few, since
-#: a triangle crossing a band boundary is set up once per band (8 bands: 4 % more CPU time
-#: than 4 bands at 640x480; both within 7 % of one thread's).
-BANDS_PER_THREAD = 2
-#: Tallest band, in rows, before a thread gets more bands: a band's rows cost more in a
-#: larger frame and the set-up a band repeats does not, so tall frames are cut finer and
-#: the band that ends last is shorter (LUDWIG at 1920×1080: 3 % faster with 6 bands than
-#: 4; at 3840×2160 5 % with 12).
-BAND_ROWS = 180
-
-
-def count(rows: int, threads: int) -> int:
-    """How many bands ``rows`` rows are cut into for ``threads`` threads (a multiple of it)."""
-    return threads * max(BANDS_PER_THREAD, -(-rows // (threads * BAND_ROWS)))
-
-
 #: Longest busy wait for the next batch (helpers) or the last band (the caller): frames
 #: hand out batches this close together, and a helper that spins longer only burns a core.
 SPIN_SECONDS = 0.002

@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from demokit.jit import kernel
+from demokit.raster.balance import band_cuts
 
 #: Screen-space guard band in pixels: triangles reaching beyond it are clipped in 3D.
 BAND = float(1 << 22)
@@ -181,3 +182,12 @@ def clip_project(xyz, attr, tris, colors, reject, clip, fx, fy, cx, cy):
                 nto += 1
             nvo += count
     return out_xy[:nvo], out_iz[:nvo], out_attr[:nvo], out_tris[:nto], out_col[:nto]
+
+
+@kernel
+def clip_and_cut(xyz, attr, tris, colors, reject, clip, fx, fy, cx, cy, height, width, threads, clearing):
+    """:func:`clip_project`, then the bands the result is drawn in
+    (:func:`demokit.raster.balance.band_cuts`): one compiled call instead of two, each of
+    which costs tens of microseconds when the caches are cold."""
+    xy, inv_z, attr, tris, colors = clip_project(xyz, attr, tris, colors, reject, clip, fx, fy, cx, cy)
+    return xy, inv_z, attr, tris, colors, band_cuts(xy, tris, height, width, threads, clearing)
