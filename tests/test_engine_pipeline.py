@@ -120,10 +120,10 @@ def test_geometry_behind_the_camera_or_across_the_near_plane_is_clipped_not_wrap
 
 
 def test_objects_outside_the_frustum_are_skipped_before_the_raster(monkeypatch):
-    import demokit.raster as raster
+    import demokit.engine.pipeline as pipeline
 
     calls = []
-    monkeypatch.setattr(raster.api, "draw_lit_mesh", lambda *a, **k: calls.append(1) or 0)
+    monkeypatch.setattr(pipeline, "draw_lit_mesh", lambda *a, **k: calls.append(1) or 0)
     mesh = PreparedMesh.from_mesh(sphere(radius=1, centre=(100, 0, 0)))
     cam = Camera((0, -10, 0), (0, 0, 0), fov=60)
     m = mat.build(["M"], {}, None, "gouraud")

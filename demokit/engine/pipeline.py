@@ -11,19 +11,17 @@ Everything that depends only on the mesh is computed once in :class:`PreparedMes
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from demokit.engine import lighting
+from demokit.engine import vertex_kernels as vk
 from demokit.engine.camera import Camera, Frustum
 from demokit.engine.materials import Materials
 from demokit.engine.normals import face_normals, face_planes, smooth_normals
 from demokit.engine.transform import SIMILARITY_TOLERANCE, Pose
 from demokit.formats import model
-
-if TYPE_CHECKING:  # the kernels (numba) load only when something is drawn
-    from demokit.raster import Projection
+from demokit.raster.api import Projection, draw_lit_mesh, draw_mesh
 
 LIT_MODES = ("flat", "gouraud", "texture_gouraud")
 #: The lit modes whose per-vertex attributes reach the kernel packed (intensity, then u, v).
@@ -150,10 +148,6 @@ def draw_object(
     specular, shininess) for the phong and phong_env modes. Texture modes on a mesh
     without mapping coordinates fall back to gouraud in the material's colour.
     """
-    from demokit.engine import vertex_kernels as vk
-    from demokit.raster import draw_mesh
-    from demokit.raster.api import draw_lit_mesh
-
     mode = "gouraud" if shading in UV_MODES and (mesh.uv is None or not materials.textured) else shading
     status, front, visible, cam_xyz, centre, packed = posed(mesh, pose, view, lights, mode)
     if status == vk.LIT:
@@ -192,9 +186,7 @@ def draw_object(
 def posed(mesh: PreparedMesh, pose: Pose, view: View, lights: lighting.LightSet, mode: str) -> tuple:
     """:func:`~demokit.engine.vertex_kernels.posed_mesh` of a prepared mesh for a shading
     ``mode``: lit in the same call for the packed modes."""
-    from demokit.engine import vertex_kernels
-
-    return vertex_kernels.posed_mesh(
+    return vk.posed_mesh(
         mesh.vertices,
         mesh.planes,
         mesh.faces,

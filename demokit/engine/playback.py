@@ -220,6 +220,8 @@ class Playback:
 
     def _lights(self, fa: model.VueFrame, fb: model.VueFrame, s: float, lights: list[model.Light]) -> list[model.Light]:
         """ASC lights overridden (and extended) by the frame's light lines, by name."""
+        if not fa.lights:
+            return lights
         by_name = {light.name: i for i, light in enumerate(lights)}
         other = {light.name: light for light in fb.lights}
         for la in fa.lights:

@@ -126,9 +126,19 @@ def _need(shading: str, **given) -> None:
         raise ValueError(f"shading {shading!r} needs {', '.join(k + '=' for k in missing)}")
 
 
+#: Per palette index, a run of it at least as long as the longest batch drawn in it: the
+#: usual one-colour batch reads a slice of it (the kernels only read colours).
+_COLOR_RUNS: dict[int, np.ndarray] = {}
+
+
 def _face_colors(color, n_tris: int) -> np.ndarray:
     if isinstance(color, (int, np.integer)) and 0 <= color <= 255:  # one index: the usual case
-        return np.full(n_tris, color, dtype=np.uint8)
+        run = _COLOR_RUNS.get(int(color))
+        if run is None or len(run) < n_tris:
+            run = _COLOR_RUNS[int(color)] = np.full(
+                max(n_tris, 2 * len(run) if run is not None else 0), color, np.uint8
+            )
+        return run[:n_tris]
     col = np.asarray(color)
     if col.ndim != 0 and col.shape != (n_tris,):
         raise ValueError(f"color must be an index or one per triangle ({n_tris},), got shape {col.shape}")

@@ -91,13 +91,28 @@ def _project(src, k, fx, fy, cx, cy, xy, inv_z, j) -> None:
 
 @kernel
 def _project_inside(xyz, clip, fx, fy, cx, cy, xy, inv_z) -> bool:
-    """Project every vertex; True when all of them are inside every clip plane (the common
-    case: nothing to clip, and triangles outside the screen draw nothing in the rasterizer)."""
+    """Project every vertex; True when all of them are inside the six ``clip`` planes (the
+    common case: nothing to clip, and triangles outside the screen draw nothing in the
+    rasterizer). The planes are read into locals first: read from the array inside the
+    loop, beside the stores to ``xy``, they were loaded again for every vertex (5 times
+    the time of the projection alone)."""
+    a0, b0, c0, d0 = clip[0, 0], clip[0, 1], clip[0, 2], clip[0, 3]
+    a1, b1, c1, d1 = clip[1, 0], clip[1, 1], clip[1, 2], clip[1, 3]
+    a2, b2, c2, d2 = clip[2, 0], clip[2, 1], clip[2, 2], clip[2, 3]
+    a3, b3, c3, d3 = clip[3, 0], clip[3, 1], clip[3, 2], clip[3, 3]
+    a4, b4, c4, d4 = clip[4, 0], clip[4, 1], clip[4, 2], clip[4, 3]
+    a5, b5, c5, d5 = clip[5, 0], clip[5, 1], clip[5, 2], clip[5, 3]
     inside = True
     for i in range(xyz.shape[0]):
         x, y, z = xyz[i, 0], xyz[i, 1], xyz[i, 2]
-        for p in range(clip.shape[0]):
-            inside &= clip[p, 0] * x + clip[p, 1] * y + clip[p, 2] * z + clip[p, 3] >= 0.0
+        inside &= (
+            (a0 * x + b0 * y + c0 * z + d0 >= 0.0)
+            & (a1 * x + b1 * y + c1 * z + d1 >= 0.0)
+            & (a2 * x + b2 * y + c2 * z + d2 >= 0.0)
+            & (a3 * x + b3 * y + c3 * z + d3 >= 0.0)
+            & (a4 * x + b4 * y + c4 * z + d4 >= 0.0)
+            & (a5 * x + b5 * y + c5 * z + d5 >= 0.0)
+        )
         _project(xyz, i, fx, fy, cx, cy, xy, inv_z, i)
     return inside
 
