@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from demokit.engine.transform import PolarPose, Pose, blend, polar
+from demokit.engine.transform import PolarPose, Pose, blend, interpolate, polar
 from demokit.formats.model import Transform
 from demokit.quaternion import from_matrix as quat_from_matrix
 from demokit.quaternion import to_matrix as quat_to_matrix
@@ -66,13 +66,17 @@ def test_quaternion_round_trip():
         assert np.allclose(quat_to_matrix(quat_from_matrix(r)), r, atol=1e-9)
 
 
-def test_blend_slerps_rotation_and_lerps_scale_and_translation():
+def test_interpolation_slerps_rotation_and_lerps_scale_and_translation():
     p0 = Pose(rot_z(0) * 1.0, np.array([0.0, 0, 0]))
     p1 = Pose(rot_z(90) * 3.0, np.array([10.0, 0, 0]))
     mid = blend(PolarPose.of(p0), PolarPose.of(p1), 0.5)
     q, s = polar(mid.matrix)
     assert np.allclose(q, rot_z(45)) and np.allclose(s, 2.0 * np.eye(3))
     assert np.allclose(mid.translation, [5, 0, 0])
+    assert interpolate(p0, p1, 0.0) is p0 and interpolate(p0, p1, 1.0) is p1
+    for s in (0.25, 0.5, 0.9):  # interpolate is blend of the split poses
+        a, b = interpolate(p0, p1, s), blend(PolarPose.of(p0), PolarPose.of(p1), s)
+        assert np.array_equal(a.matrix, b.matrix) and np.array_equal(a.translation, b.translation)
     # a rotation stays a rotation in between (a plain matrix lerp would shrink it)
     turned = blend(PolarPose.of(Pose(rot_z(0), np.zeros(3))), PolarPose.of(Pose(rot_z(170), np.zeros(3))), 0.5)
     assert np.linalg.det(turned.matrix) == pytest.approx(1)

@@ -92,6 +92,17 @@ class PolarPose:
         return cls(quaternion.from_matrix(q), stretch, pose.translation)
 
 
+def interpolate(p0: Pose, p1: Pose, s: float) -> Pose:
+    """The pose a fraction ``s`` (0..1) of the way from p0 to p1: rotation by slerp,
+    scale/shear and translation linearly. Exact at s = 0 and s = 1 (see :func:`blend`
+    for poses split once and blended many times)."""
+    if s <= 0.0:
+        return p0
+    if s >= 1.0:
+        return p1
+    return blend(PolarPose.of(p0), PolarPose.of(p1), s)
+
+
 def blend(a: PolarPose, b: PolarPose, s: float) -> Pose:
     """The pose a fraction ``s`` (0 < s < 1) of the way from a to b: rotation by slerp,
     scale/shear and translation linearly."""
