@@ -107,9 +107,7 @@ class KernelInputs:
 def _array(value, name: str, dtype, shape: tuple) -> np.ndarray:
     """``value`` as a C-contiguous writeable array of ``dtype``; ``None`` in ``shape`` is free."""
     arr = np.asarray(value)
-    if arr.ndim != len(shape) or any(
-        want is not None and got != want for got, want in zip(arr.shape, shape, strict=True)
-    ):
+    if not _shape_fits(arr.shape, shape):
         want = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
         raise ValueError(f"{name} must have shape {want}, got {arr.shape}")
     if dtype == np.uint8 and arr.dtype != np.uint8:
@@ -118,6 +116,17 @@ def _array(value, name: str, dtype, shape: tuple) -> np.ndarray:
     if arr.dtype == dtype and flags.c_contiguous and flags.writeable and flags.aligned:
         return arr  # the usual case, without np.require's few microseconds per array
     return np.require(arr, dtype=dtype, requirements=("C", "W", "A"))
+
+
+def _shape_fits(got: tuple, shape: tuple) -> bool:
+    """``got`` has ``shape``'s length and sizes (None: any); a loop, not a generator, as it
+    runs for every array of every batch."""
+    if len(got) != len(shape):
+        return False
+    for n, want in zip(got, shape, strict=True):
+        if want is not None and n != want:
+            return False
+    return True
 
 
 def _need(shading: str, **given) -> None:
