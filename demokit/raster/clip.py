@@ -94,8 +94,8 @@ def _project_inside(xyz, clip, fx, fy, cx, cy, xy, inv_z) -> bool:
     """Project every vertex; True when all of them are inside the six ``clip`` planes (the
     common case: nothing to clip, and triangles outside the screen draw nothing in the
     rasterizer). The planes are read into locals first: read from the array inside the
-    loop, beside the stores to ``xy``, they were loaded again for every vertex (5 times
-    the time of the projection alone)."""
+    loop, beside the stores to ``xy``, they were loaded again for every vertex (LUDWIG's
+    2843 vertices: 20.8 µs then, 15.9 µs now)."""
     a0, b0, c0, d0 = clip[0, 0], clip[0, 1], clip[0, 2], clip[0, 3]
     a1, b1, c1, d1 = clip[1, 0], clip[1, 1], clip[1, 2], clip[1, 3]
     a2, b2, c2, d2 = clip[2, 0], clip[2, 1], clip[2, 2], clip[2, 3]
