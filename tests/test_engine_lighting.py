@@ -23,16 +23,6 @@ def test_omni_light_is_lambert_plus_ambient():
     assert got[2] == pytest.approx(0.1)  # light below the surface: ambient only
 
 
-def test_the_headlight_is_one_white_omni_light_at_the_eye():
-    eye = np.array([1.5, -20.0, 3.25])
-    head = LightSet.headlight(eye, [0.2, 0.1, 0.3])
-    same = LightSet.from_lights([Light("headlight", eye.copy())], [0.2, 0.1, 0.3])
-    for got, want in zip(head.arrays(), same.arrays(), strict=True):
-        assert np.array_equal(got, want)
-    eye[0] = 99.0  # the light set keeps its own copy of the position
-    assert head.positions[0, 0] == 1.5
-
-
 def test_intensity_is_clipped_to_one():
     lights = LightSet.from_lights(
         [Light("a", np.array([0.0, 0, 5])), Light("b", np.array([0.0, 0, 9]))], ambient=[0.5] * 3

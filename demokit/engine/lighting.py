@@ -52,14 +52,6 @@ class LightSet:
                     cos_hot[i], cos_fall[i] = math.cos(math.radians(hot / 2)), math.cos(math.radians(fall / 2))
         return cls(_mean(ambient), pos, strength, axis, cos_hot, cos_fall)
 
-    @classmethod
-    def headlight(cls, position: np.ndarray, ambient) -> LightSet:
-        """One white omni light at ``position`` (the eye, for a scene without lights):
-        :meth:`from_lights` of it, built in fewer array operations, as it is every frame."""
-        pos = np.array(position, dtype=np.float64).reshape(1, 3)
-        no_cone = np.full(1, -2.0)
-        return cls(_mean(ambient), pos, np.ones(1), np.zeros((1, 3)), no_cone, no_cone.copy())
-
     def arrays(self) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(ambient, positions, strength, axis, cos_hot, cos_fall), as the vertex loops take them."""
         return self.ambient, self.positions, self.strength, self.axis, self.cos_hot, self.cos_fall

@@ -109,9 +109,8 @@ class SceneDrawer:
         return drawn
 
     def _light_set(self, state: SceneState, cam: Camera) -> lighting.LightSet:
-        if not state.lights:
-            return lighting.LightSet.headlight(cam.position, self.scene.ambient)
-        return lighting.LightSet.from_lights(state.lights, self.scene.ambient)
+        lights = state.lights or [model.Light("headlight", cam.position.copy())]
+        return lighting.LightSet.from_lights(lights, self.scene.ambient)
 
 
 def draw_posed_mesh(
@@ -132,10 +131,8 @@ def draw_posed_mesh(
     frame loop. Without ``lights`` a headlight at the camera is used.
     """
     prepared = mesh if isinstance(mesh, PreparedMesh) else PreparedMesh.from_mesh(mesh)
-    light_set = (
-        lighting.LightSet.from_lights(lights, ambient)
-        if lights
-        else lighting.LightSet.headlight(camera.position, ambient)
-    )
+    light_list = lights or [model.Light("headlight", np.asarray(camera.position, dtype=np.float64))]
     view = View.of(camera, fb.width, fb.height, pixel_aspect)
-    return draw_object(fb, prepared, pose, view, shading, materials, light_set, phong)
+    return draw_object(
+        fb, prepared, pose, view, shading, materials, lighting.LightSet.from_lights(light_list, ambient), phong
+    )
