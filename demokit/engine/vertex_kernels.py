@@ -37,13 +37,19 @@ def _row_dot(a, i, v0, v1, v2):
 
 
 @kernel
+def _mapped(m, j, x, y, z):
+    """Coordinate ``j`` of the point (x, y, z) mapped by ``m``, in the order of ``points @ m.T``."""
+    return _fma(z, m[j, 2], _fma(y, m[j, 1], x * m[j, 0]))
+
+
+@kernel
 def transform(points, m, t):
     """(N, 3) ``points @ m.T + t``: object space to camera space."""
     out = np.empty((points.shape[0], 3))
     for i in range(points.shape[0]):
         x, y, z = points[i, 0], points[i, 1], points[i, 2]
         for j in range(3):
-            out[i, j] = _fma(z, m[j, 2], _fma(y, m[j, 1], x * m[j, 0])) + t[j]
+            out[i, j] = _mapped(m, j, x, y, z) + t[j]
     return out
 
 
@@ -161,11 +167,7 @@ def _inverse3(a):
 @kernel
 def gram(a):
     """(3, 3) ``a.T @ a``: how ``a`` changes lengths and angles."""
-    g = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            g[i, j] = _fma(a[2, i], a[2, j], _fma(a[1, i], a[1, j], a[0, i] * a[0, j]))
-    return g
+    return _matmul3(a.T, a)
 
 
 @kernel
@@ -209,7 +211,7 @@ def _unit_axes(axis, m):
     for k in range(axis.shape[0]):
         x, y, z = axis[k, 0], axis[k, 1], axis[k, 2]
         for j in range(3):
-            out[k, j] = _fma(z, m[j, 2], _fma(y, m[j, 1], x * m[j, 0]))
+            out[k, j] = _mapped(m, j, x, y, z)
         n = np.sqrt(out[k, 0] * out[k, 0] + out[k, 1] * out[k, 1] + out[k, 2] * out[k, 2])
         for j in range(3):
             out[k, j] = out[k, j] / n if n > 0 else 0.0
