@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 import numpy as np
 
@@ -245,13 +246,29 @@ MIN_TRIANGLES_THREADED = 256
 MIN_AREA_THREADED = 1 << 16
 
 
-def _raster(fb, plan, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span, cuts) -> int:
-    """Draw a batch into ``fb`` in the bands ``cuts`` (:func:`balance.band_cuts` for the
-    :func:`_band_plan` ``plan``): on the calling thread when there is one band or the batch
-    is small, else on the plan's threads."""
+class BandPlan(NamedTuple):
+    """What the bands of the next batch depend on: the framebuffer's arrays and pending
+    clears (:func:`_target`), the thread count, and whether a clear is pending."""
+
+    pixels: np.ndarray
+    zbuf: np.ndarray
+    clear: tuple[int, bool]
+    threads: int
+    clearing: bool
+
+    @classmethod
+    def of(cls, fb) -> BandPlan:
+        pixels, zbuf, clear = _target(fb)
+        return cls(pixels, zbuf, clear, threads.now(), clear[0] >= 0 or clear[1])
+
+
+def _raster(fb, plan: BandPlan, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, span, cuts) -> int:
+    """Draw a batch into ``fb`` in the bands ``cuts`` (:func:`balance.band_cuts` for
+    ``plan``): on the calling thread when there is one band or the batch is small, else on
+    the plan's threads."""
     if not (isinstance(span, (int, np.integer)) and 1 <= span <= MAX_SPAN):
         raise ValueError(f"span must be a whole number of pixels from 1 to {MAX_SPAN}, got {span!r}")
-    (pixels, zbuf, clear), n, clearing = plan
+    pixels, zbuf, clear, n, clearing = plan
     args = (
         pixels,
         zbuf,
@@ -278,14 +295,6 @@ def _raster(fb, plan, xy, inv_z, tris, b: KernelInputs, ztest, zwrite, cull, spa
         return int(draw(*args, np.array([lo, hi], dtype=np.int64), np.zeros(1, dtype=np.int64), clear))
     # ``claim``: the next band's number, shared by the threads of the batch.
     return bands.run(lambda claim: int(draw(*args, cuts, claim, clear)), n)
-
-
-def _band_plan(fb) -> tuple[tuple, int, bool]:
-    """The framebuffer's target, the thread count and whether a clear is pending: what the
-    bands of the next batch depend on."""
-    target = _target(fb)
-    clear = target[2]
-    return target, threads.now(), clear[0] >= 0 or clear[1]
 
 
 @lru_cache(maxsize=32)
@@ -335,10 +344,9 @@ def draw_triangles(
     )
     if len(tris) == 0:
         return 0
-    plan = _band_plan(fb)
-    (pixels, _, _), n, clearing = plan
-    height, width = pixels.shape
-    cuts = balance.band_cuts(xy, tris, height, width, n, clearing)
+    plan = BandPlan.of(fb)
+    height, width = plan.pixels.shape
+    cuts = balance.band_cuts(xy, tris, height, width, plan.threads, plan.clearing)
     return _raster(fb, plan, xy, inv_z, tris, b, ztest, zwrite, cull, span, cuts)
 
 
@@ -411,15 +419,14 @@ def draw_lit_mesh(
 def _clip_and_raster(fb, xyz, tris, b: KernelInputs, proj: Projection, ztest, zwrite, cull, span) -> int:
     if len(tris) == 0:
         return 0
-    plan = _band_plan(fb)
-    (pixels, _, _), n, clearing = plan
-    height, width = pixels.shape
+    plan = BandPlan.of(fb)
+    height, width = plan.pixels.shape
     p = proj
     reject, band = _planes(
         float(p.fx), float(p.fy), float(p.cx), float(p.cy), float(p.near), float(p.far), width, height
     )
     xy, inv_z, b.attr, tris, b.colors, cuts = clip.clip_and_cut(
-        xyz, b.attr, tris, b.colors, reject, band, p.fx, p.fy, p.cx, p.cy, height, width, n, clearing
+        xyz, b.attr, tris, b.colors, reject, band, p.fx, p.fy, p.cx, p.cy, height, width, plan.threads, plan.clearing
     )
     if len(tris) == 0:
         return 0
