@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from test_fuzz_formats import EXAMPLE_SECONDS, deadline
 
 from demokit.errors import InputError
 from demokit.formats import load
@@ -321,6 +322,16 @@ def test_each_malformation_is_named(good: str, old: str, new: str, words: str) -
     assert old in good
     e = _error(good.replace(old, new, 1))
     assert words in e.message and e.line is not None
+
+
+def test_a_long_number_in_a_smoothing_line_is_one_error_not_a_hang(good: str) -> None:
+    """A damaged Smoothing line (400 digits, then a stray character) once sent the regex
+    engine into exponential backtracking; the fuzz tests found it. Bounded like them."""
+    line = "Smoothing: " + "9" * 400 + ")9"
+    with deadline(EXAMPLE_SECONDS):
+        e = _error(good.replace("Smoothing: 32", line, 1))
+    assert "group numbers" in e.message
+    assert e.line == good.replace("Smoothing: 32", line, 1).splitlines().index(line + " ") + 1
 
 
 def test_empty_file_is_an_error() -> None:

@@ -34,10 +34,15 @@ def _keyed(keys: tuple[str, ...], value: str) -> str:
 
 _VERTEX = re.compile(rf"^[ \t]*vertex[ \t]+(\d+)[ \t]*:[ \t]*{_keyed(XYZ, NUM)}(?:[ \t]+{_keyed(UV, NUM)})?[ \t]*$", _F)
 _DIGITS = r"\d+"
+#: Smoothing groups: numbers split by blanks and commas. Each number after the first needs a
+#: separator before it, so a run of digits splits into numbers one way only: as
+#: ``(?:[ \t,]*\d+)*`` a 400-digit run with a stray character after it took the regex engine
+#: longer than any timeout (the ways to split it grow exponentially with its length).
+_GROUP_LIST = r"(?:[ \t,]*\d+(?:[ \t,]+\d+)*)?"
 _FACE_ITEM = re.compile(
     rf"^[ \t]*(?:face[ \t]+(\d+)[ \t]*:[ \t]*{_keyed(ABC, _DIGITS)}(?:[ \t]+{_keyed(EDGES, _DIGITS)})?"
     r'|(material)[ \t]*:[ \t]*"(.*)"'
-    r"|(smoothing)[ \t]*:((?:[ \t,]*\d+)*)[ \t,]*)[ \t]*$",
+    rf"|(smoothing)[ \t]*:({_GROUP_LIST})[ \t,]*)[ \t]*$",
     _F,
 )
 _VERTEX_LABEL = re.compile(r"[ \t]*vertex[ \t]+(\d+)[ \t]*:", re.IGNORECASE)
