@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_fuzz_formats import EXAMPLE_SECONDS, deadline
 
 from demokit.errors import InputError
 from demokit.formats import load, load_vue
@@ -127,6 +128,16 @@ def test_transform_with_13_numbers_points_at_the_extra_one() -> None:
 def test_non_number() -> None:
     e = _error('frame 0\ntransform "a" 1 0 0 0 1 0 0 O 1 0 0 0\ncamera 1 2 3 4 5 6 0 50\n')
     assert (e.line, e.column) == (2, 29) and "'O'" in e.message
+
+
+def test_long_numbers_on_a_broken_line_are_one_error_not_a_hang() -> None:
+    """Twelve 400-digit numbers and a stray character: a number pattern that matched a run of
+    digits in many ways made the regex engine try 400**12 splittings. Bounded like the fuzz
+    tests, which found it in an ASC smoothing line."""
+    numbers = " ".join(["9" * 400] * 12)
+    with deadline(EXAMPLE_SECONDS):
+        e = _error(f'frame 0\ntransform "a" {numbers})\ncamera 1 2 3 4 5 6 0 50\n')
+    assert e.line == 2 and 'transform "a", number 12: expected a number' in e.message
 
 
 @pytest.mark.parametrize(

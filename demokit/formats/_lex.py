@@ -15,7 +15,10 @@ import numpy as np
 from demokit.errors import InputError
 
 #: A decimal number as C's printf writes it, with an optional exponent. No inf, nan or "_".
-NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?"
+#: The digits after the point belong to the point (``\d+(?:\.\d*)?``, not ``\d+\.?\d*``):
+#: otherwise a run of n digits matches in n ways, and a line of long numbers that fails to
+#: match (a damaged VUE line) is tried in n to the power of its numbers ways.
+NUM = r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?"
 INT = r"[-+]?\d+"
 NUM_RE = re.compile(NUM)
 INT_RE = re.compile(INT)
